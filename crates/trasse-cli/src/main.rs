@@ -1,0 +1,72 @@
+//! `trasse`: from survey-van logs to road design elements. A thin CLI: each
+//! subcommand parses its arguments and calls one library stage.
+
+mod commands;
+mod registry;
+
+use clap::{Parser, Subcommand};
+use std::process::ExitCode;
+
+/// Exit code for success.
+const EXIT_OK: u8 = 0;
+/// Exit code for a failure while running (I/O, a stage that could not finish).
+const EXIT_FAILURE: u8 = 1;
+/// Exit code for bad usage or bad input data (clap uses 2 for usage errors too).
+const EXIT_BAD_INPUT: u8 = 2;
+
+#[derive(Parser)]
+#[command(
+    name = "trasse",
+    version,
+    about = "Recover road design elements (tangents, arcs, clothoids, grades) from survey-van logs",
+    long_about = "trasse turns the raw logs of a road-survey van (ABS wheel pulses, gyro and \
+accelerometer, GNSS, an optional reference INS) into the road's geometric design elements, \
+georeferenced in the agency's CRS and written as LandXML 1.2, GeoPackage and GDF-style attributes.\n\n\
+Exit codes: 0 success, 1 failure while running, 2 bad usage or bad input data."
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// List the input and output formats this build knows
+    Formats,
+    /// Simulate a drive (van logs + truth) or a chapter-5 error scenario along a track
+    Simulate(commands::simulate::Args),
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Formats => commands::formats::run(),
+        Command::Simulate(args) => commands::simulate::run(&args),
+    };
+    match result {
+        Ok(()) => ExitCode::from(EXIT_OK),
+        Err(err) => {
+            eprintln!("error: {err:#}");
+            ExitCode::from(exit_code_for(&err))
+        }
+    }
+}
+
+/// Bad input (parse errors, invalid values, unknown CRS) exits 2, anything else 1.
+fn exit_code_for(err: &anyhow::Error) -> u8 {
+    let bad_input = err.chain().any(|cause| {
+        matches!(
+            cause.downcast_ref::<trasse_core::Error>(),
+            Some(
+                trasse_core::Error::Parse { .. }
+                    | trasse_core::Error::Invalid { .. }
+                    | trasse_core::Error::Crs { .. }
+            )
+        ) || cause.downcast_ref::<commands::BadInput>().is_some()
+    });
+    if bad_input {
+        EXIT_BAD_INPUT
+    } else {
+        EXIT_FAILURE
+    }
+}

@@ -1,0 +1,44 @@
+//! # trasse-core: the conventions and domain types every trasse stage shares
+//!
+//! Stages (import, georeferencing, recovery, export, simulation) depend on this crate
+//! and exchange its types, never each other's. Everything here is plain data plus the
+//! exact geometry of the alignment model.
+//!
+//! ## Conventions (stated once, used everywhere)
+//!
+//! | quantity | convention |
+//! |---|---|
+//! | plane frame | projected *grid* frame of the drive's CRS: easting `E` and northing `N` in metres. Without a CRS, a local engineering frame with the same axis order. |
+//! | heading | azimuth in radians, **clockwise from grid north** (`0` = north, `π/2` = east), normalised to `[0, 2π)` where stored. Gyro headings are true (geodetic) azimuths; they meet grid headings only through the meridian convergence ([`crs::Crs::grid_factors`]). |
+//! | curvature | `κ = 1/R` in 1/m, **positive for a left (counter-clockwise) turn**. Along an element, `dθ/ds = −κ` for the azimuth `θ` (a left turn lowers the azimuth). |
+//! | station | metres along the alignment, increasing in the drive direction; an alignment starts at `sta_start_m` (may be negative). |
+//! | time | GPS seconds of week (`time_s`, f64) plus the GPS week where known (`gps_week`). |
+//! | height | ellipsoidal or orthometric metres, as the source says; the vertical profile uses whatever the height series gave. |
+//! | distances | measured on the ground (wheels) are *ground* distances; grid distances differ by the point scale factor (see [`crs::GridFactors`]). |
+//!
+//! Units sit in field names (`length_m`, `rate_deg_s`, `curvature_per_m`), and
+//! conversions happen only at the edges (importers, exporters).
+//!
+//! ## Modules
+//! - [`alignment`]: the horizontal alignment model (line, arc, clothoid) with exact
+//!   evaluation, and the vertical profile.
+//! - [`stream`]: time-tagged sensor streams as imported from a drive.
+//! - [`trajectory`]: a georeferenced position time series with per-epoch σ.
+//! - [`crs`]: projected coordinate systems (pure Rust through `proj4rs`).
+//! - [`registry`]: importer and exporter plugin traits and the registry `trasse formats` prints.
+//! - [`error`]: the error type with file/line/byte locations.
+//! - [`atomic`]: write-then-rename so that no half-written output is ever left behind.
+
+pub mod alignment;
+pub mod angle;
+pub mod atomic;
+pub mod crs;
+pub mod error;
+pub mod registry;
+pub mod serde_nan;
+pub mod stream;
+pub mod trajectory;
+
+pub use alignment::{Alignment, Element, ElementKind, Pose, Profile, Pvi};
+pub use error::{Error, Location, Result};
+pub use trajectory::{Trajectory, TrajectoryEpoch, TrajectorySource};

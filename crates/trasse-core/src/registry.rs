@@ -1,0 +1,194 @@
+//! Plugin traits for input and output formats and the registry that lists them.
+//!
+//! Adding a format is one module or crate implementing [`Importer`] or [`Exporter`]
+//! plus one `register_*` line where the CLI builds its [`Registry`].
+
+use crate::alignment::Alignment;
+use crate::error::Result;
+use crate::stream::{AbsRecord, AbsTimeRecord, GnssFix, ImuSample, PosEvents, ReferenceEpoch};
+use crate::trajectory::Trajectory;
+use std::path::Path;
+
+/// What one importer call produced.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Imported {
+    /// ABS wheel-pulse records.
+    Abs(Vec<AbsRecord>),
+    /// ABS logger time log.
+    AbsTime(Vec<AbsTimeRecord>),
+    /// IMU samples (PC time; GPS time once synchronised).
+    Imu(Vec<ImuSample>),
+    /// IMU sync pulses, PC time, s.
+    ImuEvents(Vec<f64>),
+    /// Applanix event channels.
+    PosEvents(PosEvents),
+    /// Reference trajectory epochs.
+    Reference(Vec<ReferenceEpoch>),
+    /// GNSS epochs.
+    Gnss(Vec<GnssFix>),
+    /// A ready trajectory.
+    Trajectory(Trajectory),
+}
+
+/// Options every importer honours.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct ImportOptions {
+    /// Skip and count malformed lines instead of failing on the first.
+    pub lenient: bool,
+}
+
+/// What an importer noticed besides the data.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct ImportReport {
+    /// Lines or records skipped in lenient mode (or bad checksums, which are always skipped).
+    pub bad_lines: u64,
+    /// The first few problems, `file:line: why`.
+    pub problems: Vec<String>,
+}
+
+/// A reader of one input format.
+pub trait Importer: Send + Sync {
+    /// Short name, e.g. `abs`, `nmea`.
+    fn name(&self) -> &'static str;
+    /// One line for `trasse formats`.
+    fn description(&self) -> &'static str;
+    /// Whether a file name matches this format's default name pattern.
+    fn matches(&self, file_name: &str) -> bool;
+    /// Reads one file.
+    fn import(&self, path: &Path, options: &ImportOptions) -> Result<(Imported, ImportReport)>;
+}
+
+/// Observed and fitted curvature at one station (from recovery; for plots and tables).
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct CurvatureSample {
+    /// Station, m.
+    pub station_m: f64,
+    /// Curvature observed from the positions, 1/m.
+    pub observed_per_m: f64,
+    /// Curvature of the fitted elements, 1/m.
+    pub fitted_per_m: f64,
+    /// Index of the fitted element at this station.
+    pub element: usize,
+}
+
+/// Everything an exporter may write about one drive.
+#[derive(Debug, Clone, Copy)]
+pub struct ExportInput<'a> {
+    /// Drive identifier.
+    pub drive_id: &'a str,
+    /// The alignments (usually one per drive).
+    pub alignments: &'a [Alignment],
+    /// The trajectory the alignments were recovered from, when there is one.
+    pub trajectory: Option<&'a Trajectory>,
+    /// Observed vs fitted curvature along the alignment, possibly empty.
+    pub curvature: &'a [CurvatureSample],
+    /// CRS of all coordinates, e.g. `EPSG:25832`.
+    pub crs: Option<&'a str>,
+}
+
+/// A writer of one output format.
+pub trait Exporter: Send + Sync {
+    /// Short name used by `--format`, e.g. `landxml`.
+    fn name(&self) -> &'static str;
+    /// One line for `trasse formats`.
+    fn description(&self) -> &'static str;
+    /// File extension after the drive id, e.g. `xml` or `gdf.csv`.
+    fn extension(&self) -> &'static str;
+    /// Writes the output to `path` (atomically: see [`crate::atomic`]).
+    fn export(&self, input: &ExportInput<'_>, path: &Path) -> Result<()>;
+}
+
+/// The formats this build knows.
+#[derive(Default)]
+pub struct Registry {
+    importers: Vec<Box<dyn Importer>>,
+    exporters: Vec<Box<dyn Exporter>>,
+}
+
+impl Registry {
+    /// An empty registry.
+    pub fn new() -> Self {
+        Self::default()
+    }
+    /// Adds an importer.
+    pub fn register_importer(&mut self, importer: Box<dyn Importer>) -> &mut Self {
+        self.importers.push(importer);
+        self
+    }
+    /// Adds an exporter.
+    pub fn register_exporter(&mut self, exporter: Box<dyn Exporter>) -> &mut Self {
+        self.exporters.push(exporter);
+        self
+    }
+    /// The importers in registration order.
+    pub fn importers(&self) -> &[Box<dyn Importer>] {
+        &self.importers
+    }
+    /// The exporters in registration order.
+    pub fn exporters(&self) -> &[Box<dyn Exporter>] {
+        &self.exporters
+    }
+    /// The importer of that name.
+    pub fn importer(&self, name: &str) -> Option<&dyn Importer> {
+        self.importers.iter().find(|i| i.name() == name).map(|b| b.as_ref())
+    }
+    /// The exporter of that name.
+    pub fn exporter(&self, name: &str) -> Option<&dyn Exporter> {
+        self.exporters.iter().find(|e| e.name() == name).map(|b| b.as_ref())
+    }
+    /// The listing `trasse formats` prints: one line per format, importers first.
+    pub fn listing(&self) -> String {
+        let mut out = String::from("Importers (read):\n");
+        for i in &self.importers {
+            out.push_str(&format!("  {:<12} {}\n", i.name(), i.description()));
+        }
+        if self.importers.is_empty() {
+            out.push_str("  (none in this build)\n");
+        }
+        out.push_str("Exporters (write):\n");
+        for e in &self.exporters {
+            out.push_str(&format!("  {:<12} {} (.{})\n", e.name(), e.description(), e.extension()));
+        }
+        if self.exporters.is_empty() {
+            out.push_str("  (none in this build)\n");
+        }
+        out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    struct Dummy;
+    impl Exporter for Dummy {
+        fn name(&self) -> &'static str {
+            "dummy"
+        }
+        fn description(&self) -> &'static str {
+            "writes nothing useful"
+        }
+        fn extension(&self) -> &'static str {
+            "txt"
+        }
+        fn export(&self, input: &ExportInput<'_>, path: &Path) -> Result<()> {
+            crate::atomic::write_bytes_atomically(path, input.drive_id.as_bytes())
+        }
+    }
+
+    #[test]
+    fn registry_lists_and_finds_by_name() {
+        let mut r = Registry::new();
+        r.register_exporter(Box::new(Dummy));
+        assert!(r.exporter("dummy").is_some() && r.exporter("nope").is_none());
+        let l = r.listing();
+        assert!(l.contains("  dummy        writes nothing useful (.txt)"), "{l}");
+        assert!(l.contains("(none in this build)"));
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("x.txt");
+        let input =
+            ExportInput { drive_id: "d1", alignments: &[], trajectory: None, curvature: &[], crs: None };
+        r.exporter("dummy").unwrap().export(&input, &p).unwrap();
+        assert_eq!(std::fs::read_to_string(p).unwrap(), "d1");
+    }
+}

@@ -1,0 +1,157 @@
+//! A georeferenced trajectory: positions in the grid frame with heading, speed and
+//! per-epoch σ, the hand-over between georeferencing and geometry recovery.
+
+use serde::{Deserialize, Serialize};
+use std::fmt::Write as _;
+
+/// Where a trajectory's positions came from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum TrajectorySource {
+    /// Dead reckoning from wheels and gyro.
+    Dr,
+    /// GNSS fixes alone.
+    Gnss,
+    /// Dead reckoning fused with GNSS (filter + smoother).
+    Fused,
+    /// The reference system (SBET).
+    Reference,
+    /// Simulated truth or a simulated error scenario.
+    Simulated,
+    /// Positions given by the user (trajectory CSV).
+    External,
+}
+
+impl TrajectorySource {
+    /// Lower-case name as written in CSV and GeoPackage attributes.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            TrajectorySource::Dr => "dr",
+            TrajectorySource::Gnss => "gnss",
+            TrajectorySource::Fused => "fused",
+            TrajectorySource::Reference => "reference",
+            TrajectorySource::Simulated => "simulated",
+            TrajectorySource::External => "external",
+        }
+    }
+    /// Parses [`as_str`](Self::as_str) names.
+    pub fn parse(name: &str) -> Option<Self> {
+        Some(match name {
+            "dr" => TrajectorySource::Dr,
+            "gnss" => TrajectorySource::Gnss,
+            "fused" => TrajectorySource::Fused,
+            "reference" => TrajectorySource::Reference,
+            "simulated" => TrajectorySource::Simulated,
+            "external" => TrajectorySource::External,
+            _ => return None,
+        })
+    }
+}
+
+/// One epoch of a trajectory.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct TrajectoryEpoch {
+    /// GPS seconds of week (`NaN` when the series has no time).
+    #[serde(with = "crate::serde_nan")]
+    pub time_s: f64,
+    /// Grid easting, m.
+    pub easting_m: f64,
+    /// Grid northing, m.
+    pub northing_m: f64,
+    /// Height, m (`NaN` when unknown).
+    #[serde(with = "crate::serde_nan")]
+    pub height_m: f64,
+    /// Grid azimuth clockwise from grid north, rad (`NaN` when unknown).
+    #[serde(with = "crate::serde_nan")]
+    pub heading_rad: f64,
+    /// Speed over ground, m/s (`NaN` when unknown).
+    #[serde(with = "crate::serde_nan")]
+    pub speed_mps: f64,
+    /// 1σ of the easting, m (`NaN` when unknown).
+    #[serde(with = "crate::serde_nan")]
+    pub sigma_e_m: f64,
+    /// 1σ of the northing, m (`NaN` when unknown).
+    #[serde(with = "crate::serde_nan")]
+    pub sigma_n_m: f64,
+    /// Where this epoch's position came from.
+    pub source: TrajectorySource,
+}
+
+/// A position time series in one CRS.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Trajectory {
+    /// CRS of easting/northing, e.g. `EPSG:25832`; `None` for a local frame.
+    pub crs: Option<String>,
+    /// GPS week of the times, when known.
+    pub gps_week: Option<u16>,
+    /// The epochs in time order.
+    pub epochs: Vec<TrajectoryEpoch>,
+}
+
+/// Header of the trajectory CSV that trasse writes (`trasse georef`, simulator scenarios).
+pub const CSV_HEADER: &str = "time,easting,northing,height,heading_deg,speed_mps,sigma_e_m,sigma_n_m,source";
+
+impl Trajectory {
+    /// The trajectory as CSV with [`CSV_HEADER`]: millimetres for positions, heading in
+    /// degrees clockwise from grid north; unknown values are empty fields.
+    pub fn to_csv(&self) -> String {
+        let mut out = String::with_capacity(self.epochs.len() * 90 + 100);
+        out.push_str(CSV_HEADER);
+        out.push('\n');
+        for e in &self.epochs {
+            push_num(&mut out, e.time_s, 3);
+            out.push(',');
+            push_num(&mut out, e.easting_m, 4);
+            out.push(',');
+            push_num(&mut out, e.northing_m, 4);
+            out.push(',');
+            push_num(&mut out, e.height_m, 4);
+            out.push(',');
+            push_num(&mut out, e.heading_rad.to_degrees(), 6);
+            out.push(',');
+            push_num(&mut out, e.speed_mps, 3);
+            out.push(',');
+            push_num(&mut out, e.sigma_e_m, 4);
+            out.push(',');
+            push_num(&mut out, e.sigma_n_m, 4);
+            out.push(',');
+            out.push_str(e.source.as_str());
+            out.push('\n');
+        }
+        out
+    }
+}
+
+fn push_num(out: &mut String, v: f64, decimals: usize) {
+    if v.is_finite() {
+        let _ = write!(out, "{v:.decimals$}");
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn csv_has_header_and_empty_unknowns() {
+        let t = Trajectory {
+            crs: Some("EPSG:25832".into()),
+            gps_week: None,
+            epochs: vec![TrajectoryEpoch {
+                time_s: 1.0,
+                easting_m: 500000.125,
+                northing_m: 5400000.0,
+                height_m: f64::NAN,
+                heading_rad: std::f64::consts::FRAC_PI_2,
+                speed_mps: 10.0,
+                sigma_e_m: f64::NAN,
+                sigma_n_m: f64::NAN,
+                source: TrajectorySource::Simulated,
+            }],
+        };
+        let csv = t.to_csv();
+        let mut lines = csv.lines();
+        assert_eq!(lines.next(), Some(CSV_HEADER));
+        assert_eq!(lines.next(), Some("1.000,500000.1250,5400000.0000,,90.000000,10.000,,,simulated"));
+    }
+}
