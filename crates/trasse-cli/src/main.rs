@@ -2,7 +2,8 @@
 //! subcommand parses its arguments and calls one library stage.
 
 mod commands;
-mod registry;
+// The registry lives in the library half (shared with the pipeline); `crate::registry` still names it.
+use trasse_cli::registry;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
@@ -33,15 +34,36 @@ struct Cli {
 enum Command {
     /// List the input and output formats this build knows
     Formats,
+    /// Convert a drive: import, georeference, recover and write LandXML, GeoPackage, GDF, ADAS, report
+    Convert(commands::convert::Args),
+    /// Convert every drive under a root in parallel into one GeoPackage; skips unchanged drives
+    Batch(commands::batch::Args),
     /// Simulate a drive (van logs + truth) or a chapter-5 error scenario along a track
     Simulate(commands::simulate::Args),
+    /// Summarise a drive's streams: records, GPS time span, rate, gaps, bad lines, sync
+    Inspect(commands::inspect::Args),
+    /// Compare two alignments (recovered vs design): matched elements, radii, offsets
+    Compare(commands::compare::Args),
+    /// Georeference a drive: trajectory CSV (or JSON) in the drive's CRS, fused with GNSS by default
+    Georef(commands::georef::Args),
+    /// Calibrate the wheel scale factors against the reference; writes a van profile
+    Calibrate(commands::calibrate::Args),
+    /// Recover the alignment of a trajectory CSV: JSON model, LandXML and other formats
+    Recover(commands::recover::Args),
 }
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Formats => commands::formats::run(),
+        Command::Convert(args) => commands::convert::run(&args),
+        Command::Batch(args) => commands::batch::run(&args),
         Command::Simulate(args) => commands::simulate::run(&args),
+        Command::Inspect(args) => commands::inspect::run(&args),
+        Command::Compare(args) => commands::compare::run(&args),
+        Command::Georef(args) => commands::georef::run(&args),
+        Command::Calibrate(args) => commands::calibrate::run(&args),
+        Command::Recover(args) => commands::recover::run(&args),
     };
     match result {
         Ok(()) => ExitCode::from(EXIT_OK),

@@ -28,16 +28,20 @@
 //! - [`registry`]: importer and exporter plugin traits and the registry `trasse formats` prints.
 //! - [`error`]: the error type with file/line/byte locations.
 //! - [`atomic`]: write-then-rename so that no half-written output is ever left behind.
+//! - [`calendar`]: Gregorian dates ↔ day counts (time stamps without a date crate).
+//! - [`van`]: the van profile (`van.toml`): vehicle geometry, wheel scale factors, IMU signs.
 
 pub mod alignment;
 pub mod angle;
 pub mod atomic;
+pub mod calendar;
 pub mod crs;
 pub mod error;
 pub mod registry;
 pub mod serde_nan;
 pub mod stream;
 pub mod trajectory;
+pub mod van;
 
 pub use alignment::{Alignment, Element, ElementKind, Pose, Profile, Pvi};
 pub use error::{Error, Location, Result};

@@ -84,6 +84,106 @@ pub struct ExportInput<'a> {
     pub curvature: &'a [CurvatureSample],
     /// CRS of all coordinates, e.g. `EPSG:25832`.
     pub crs: Option<&'a str>,
+    /// Provenance of the drive (source files, times, settings), when the caller knows it.
+    pub drive: Option<&'a DriveMetadata>,
+}
+
+impl ExportInput<'_> {
+    /// The CRS name of the coordinates: [`crs`](Self::crs), else the first alignment's, else the
+    /// trajectory's.
+    pub fn crs_name(&self) -> Option<&str> {
+        self.crs
+            .or_else(|| self.alignments.iter().find_map(|a| a.crs.as_deref()))
+            .or_else(|| self.trajectory.and_then(|t| t.crs.as_deref()))
+    }
+
+    /// The parsed CRS, or an error saying that `format` needs one (formats in WGS84
+    /// latitude/longitude cannot be written from a local frame).
+    pub fn require_crs(&self, format: &str) -> Result<crate::crs::Crs> {
+        match self.crs_name() {
+            Some(name) => crate::crs::Crs::parse(name),
+            None => Err(crate::error::Error::invalid(
+                format!("{format} export of drive {}", self.drive_id),
+                "needs a CRS (e.g. EPSG:25832) to convert grid coordinates to WGS84 latitude/longitude; \
+                 the alignment is in a local frame",
+            )),
+        }
+    }
+}
+
+/// One input file of a drive and its SHA-256, for provenance tables.
+#[derive(Debug, Clone, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub struct SourceFile {
+    /// The path as given to trasse.
+    pub path: String,
+    /// SHA-256 of the file's bytes, lower-case hex.
+    pub sha256: String,
+    /// File size, bytes.
+    pub size_bytes: u64,
+}
+
+/// Provenance of one drive, filled by the stages that know it (CLI, import); every field
+/// is optional so exporters write what there is.
+#[derive(Debug, Clone, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct DriveMetadata {
+    /// The drive's input files.
+    #[serde(default)]
+    pub source_files: Vec<SourceFile>,
+    /// First epoch, GPS seconds of week.
+    #[serde(default)]
+    pub start_time_s: Option<f64>,
+    /// Last epoch, GPS seconds of week.
+    #[serde(default)]
+    pub end_time_s: Option<f64>,
+    /// GPS week of the times.
+    #[serde(default)]
+    pub gps_week: Option<u16>,
+    /// Software that produced the results, e.g. `trasse 0.1.0`.
+    #[serde(default)]
+    pub software_version: Option<String>,
+    /// Processing settings as key/value text (sorted, for reproducible output).
+    #[serde(default)]
+    pub settings: std::collections::BTreeMap<String, String>,
+    /// A free-form summary of the sensor streams (what `trasse inspect` reports), for
+    /// reports; empty when unknown.
+    #[serde(default, skip_serializing_if = "SummaryTable::is_empty")]
+    pub sensor_summary: SummaryTable,
+    /// Accuracy of the trajectory against a reference (SBET), when one was present.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub accuracy: Vec<AccuracyFigure>,
+    /// Things the user should know about this drive's processing (warnings of the stages).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub notes: Vec<String>,
+}
+
+/// A small text table (column headings and rows of cells) for reports.
+#[derive(Debug, Clone, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub struct SummaryTable {
+    /// Column headings.
+    pub columns: Vec<String>,
+    /// Rows, each with (ideally) one cell per column.
+    pub rows: Vec<Vec<String>>,
+}
+
+impl SummaryTable {
+    /// Whether the table has no rows.
+    pub fn is_empty(&self) -> bool {
+        self.rows.is_empty()
+    }
+}
+
+/// One accuracy figure of a drive, e.g. the RMS horizontal position difference to the SBET.
+#[derive(Debug, Clone, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct AccuracyFigure {
+    /// What was measured, e.g. `horizontal position RMS`.
+    pub quantity: String,
+    /// The value, in `unit`.
+    pub value: f64,
+    /// Unit of `value`, e.g. `m` or `deg`.
+    pub unit: String,
+    /// Against what and over which epochs, e.g. `fused vs SBET, 2561 epochs`.
+    #[serde(default)]
+    pub detail: String,
 }
 
 /// A writer of one output format.
@@ -186,8 +286,14 @@ mod tests {
         assert!(l.contains("(none in this build)"));
         let dir = tempfile::tempdir().unwrap();
         let p = dir.path().join("x.txt");
-        let input =
-            ExportInput { drive_id: "d1", alignments: &[], trajectory: None, curvature: &[], crs: None };
+        let input = ExportInput {
+            drive_id: "d1",
+            alignments: &[],
+            trajectory: None,
+            curvature: &[],
+            crs: None,
+            drive: None,
+        };
         r.exporter("dummy").unwrap().export(&input, &p).unwrap();
         assert_eq!(std::fs::read_to_string(p).unwrap(), "d1");
     }

@@ -1,27 +1,108 @@
 //! `trasse simulate`: write a simulated drive (or an error scenario) along a track.
 
-use std::path::PathBuf;
+use super::BadInput;
+use std::path::{Path, PathBuf};
+use trasse_sim::{Scenario, SimError, SimOptions, Track};
 
 /// Arguments of `trasse simulate`.
 #[derive(clap::Args)]
+#[command(
+    after_help = "Examples:\n  trasse simulate --track examples/tracks/thesis-ch5.toml --out /tmp/drive\n  \
+trasse simulate --track examples/tracks/short.toml --out /tmp/d --minutes 2 --seed 7\n  \
+trasse simulate --track examples/tracks/thesis-ch5.toml --out /tmp/scen --scenario all",
+    after_long_help = "Writes the drive directory of a measuring-van run along the track: \
+AUTO1.DAT + TIME1.RAW (ABS wheel pulses), MOTION1.TXT (MotionPak IMU on a drifting PC clock; \
+MOTION1.BIN with --imu-binary), MPEVENT1.TXT + POSEVENT1.TXT (sync pulses), SBET1.OUT (reference \
+trajectory), GPS1.NMEA (GNSS with an outage), drive.toml, van.toml, and truth.json with the true \
+alignment, trajectory and sensor errors. The van stands 30 s, drives the track once at about \
+36 km/h with one stop, and stands again at the end.\n\n\
+With --scenario, writes instead a thesis chapter-5 error scenario: the track's positions every 10 m \
+with distance/heading errors, as trajectory CSV (<out>/<scenario>.csv) plus <scenario>.truth.json.\n\n\
+The same --seed always gives the same bytes.\n\n\
+Examples:\n  trasse simulate --track examples/tracks/thesis-ch5.toml --out /tmp/drive\n  \
+trasse simulate --track examples/tracks/short.toml --out /tmp/d --minutes 2 --seed 7\n  \
+trasse simulate --track examples/tracks/thesis-ch5.toml --out /tmp/scen --scenario all"
+)]
 pub struct Args {
-    /// Track definition (TOML, see examples/tracks/)
-    #[arg(long)]
+    /// Track definition (TOML, see examples/tracks/), or a LandXML design (.xml)
+    #[arg(long, value_name = "FILE")]
     pub track: PathBuf,
-    /// Output directory (created)
-    #[arg(long)]
+    /// Output directory (created; files of the same name are replaced)
+    #[arg(long, value_name = "DIR")]
     pub out: PathBuf,
     /// Random seed; the same seed gives the same files
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
-    /// Drive duration in minutes (the track is driven up to this long)
-    #[arg(long)]
+    /// Drive duration in minutes: shorter than the drive cuts it, longer extends the final standstill
+    #[arg(long, value_name = "M")]
     pub minutes: Option<f64>,
-    /// A thesis chapter-5 error scenario written as trajectory CSV instead of a drive
-    #[arg(long)]
+    /// Write a chapter-5 error scenario as trajectory CSV instead of a drive: clean, distance-noise,
+    /// heading-random-walk, distance-scale, gyro-bias, combined, or all
+    #[arg(long, value_name = "NAME", conflicts_with_all = ["minutes", "imu_binary"])]
     pub scenario: Option<String>,
+    /// Write the IMU as binary MOTION1.BIN instead of MOTION1.TXT
+    #[arg(long)]
+    pub imu_binary: bool,
+    /// For a LandXML --track holding several alignments: the one to drive
+    #[arg(long, value_name = "NAME")]
+    pub alignment: Option<String>,
+    /// For a LandXML --track: CRS of its coordinates when the file names none (e.g. EPSG:25832)
+    #[arg(long, value_name = "CRS")]
+    pub crs: Option<String>,
 }
 
-pub fn run(_args: &Args) -> anyhow::Result<()> {
-    anyhow::bail!("simulate is not implemented yet")
+/// Bad input from the simulator becomes [`BadInput`] (exit code 2).
+fn sim_error(e: SimError) -> anyhow::Error {
+    if e.is_bad_input() {
+        BadInput(e.to_string()).into()
+    } else {
+        e.into()
+    }
+}
+
+/// Reads a track from TOML or a LandXML design (`.xml`).
+fn load(path: &Path, alignment: Option<&str>, crs: Option<&str>) -> anyhow::Result<Track> {
+    if !path.is_file() {
+        return Err(BadInput(format!("{}: track file not found", path.display())).into());
+    }
+    let is_xml = path.extension().is_some_and(|e| e.eq_ignore_ascii_case("xml"));
+    if is_xml {
+        let design = super::compare::read_alignment(path, alignment)?;
+        let Some(crs) = crs.map(str::to_owned).or_else(|| design.crs.clone()) else {
+            return Err(BadInput(format!(
+                "{}: the LandXML names no CoordinateSystem epsgCode; pass --crs (e.g. EPSG:25832)",
+                path.display()
+            ))
+            .into());
+        };
+        let mut track = Track::from_alignment(design, &crs).map_err(sim_error)?;
+        track.source = Some(path.to_path_buf());
+        return Ok(track);
+    }
+    trasse_sim::load_track(path).map_err(sim_error)
+}
+
+pub fn run(args: &Args) -> anyhow::Result<()> {
+    let track = load(&args.track, args.alignment.as_deref(), args.crs.as_deref())?;
+    if let Some(name) = &args.scenario {
+        let scenarios = if name == "all" {
+            Scenario::ALL.to_vec()
+        } else {
+            vec![Scenario::parse(name).map_err(sim_error)?]
+        };
+        for s in scenarios {
+            let path = trasse_sim::write_scenario(&track, s, args.seed, &args.out).map_err(sim_error)?;
+            println!("scenario {:<20} {}", s.name(), path.display());
+        }
+        return Ok(());
+    }
+    let options = SimOptions {
+        seed: args.seed,
+        minutes: args.minutes,
+        imu_binary: args.imu_binary,
+        ..SimOptions::default()
+    };
+    let summary = trasse_sim::simulate_drive(&track, &options, &args.out).map_err(sim_error)?;
+    print!("{summary}");
+    Ok(())
 }

@@ -6,12 +6,16 @@
 //! elements need not join to the millimetre) keep their geometry; models built with
 //! [`Alignment::from_chain`] join exactly (G1, and G2 where curvatures meet).
 
+pub mod compare;
 mod element;
 pub mod integrate;
+mod polyline;
 mod profile;
+mod vertical;
 
 pub use element::{Element, ElementKind, ElementQuality, Pose, Rotation};
 pub use profile::{Profile, Pvi};
+pub use vertical::{VerticalElement, VerticalKind};
 
 use crate::error::{Error, Result};
 use serde::{Deserialize, Serialize};

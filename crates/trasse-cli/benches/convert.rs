@@ -1,0 +1,84 @@
+//! End-to-end speed (issue 7 goals): a 60-minute drive converted to every output on one
+//! thread (goal < 1 s wall; peak memory is measured from outside, see
+//! `examples/long_drive.rs`), and a batch of drives on 1 and 2 worker threads (goal:
+//! near-linear speed-up).
+//!
+//! `cargo bench -p trasse-cli --bench convert`
+
+#[path = "support/long_drive.rs"]
+mod long_drive;
+
+use criterion::{criterion_group, criterion_main, BatchSize, Criterion};
+use std::path::Path;
+use trasse_cli::batch::{run_batch, BatchOptions};
+use trasse_cli::pipeline::{self, Settings, DEFAULT_FORMATS};
+use trasse_sim::{load_track, simulate_drive, SimOptions};
+
+fn formats() -> Vec<String> {
+    DEFAULT_FORMATS.iter().map(|f| f.to_string()).collect()
+}
+
+fn sixty_minute_drive(c: &mut Criterion) {
+    let tmp = tempfile::tempdir().expect("temp dir");
+    let drive = tmp.path().join("long60");
+    long_drive::write_long_drive(&drive, 1, false);
+    let registry = trasse_cli::registry::build();
+    let settings = Settings::default();
+    let mut group = c.benchmark_group("convert");
+    group.sample_size(10);
+    group.bench_function("60 min drive, all formats, 1 thread", |b| {
+        b.iter_batched(
+            || tempfile::tempdir().expect("output dir"),
+            |out| {
+                let p = pipeline::process_drive(&drive, &settings, &|_| {}).expect("converts");
+                pipeline::export_drive(&p, &registry, &formats(), out.path(), &|_| {}).expect("exports");
+                out
+            },
+            BatchSize::PerIteration,
+        )
+    });
+    group.finish();
+}
+
+/// Drives in the batch benchmark.
+const BATCH_DRIVES: u64 = 8;
+
+fn batch(c: &mut Criterion) {
+    let tmp = tempfile::tempdir().expect("temp dir");
+    let root = tmp.path().join("drives");
+    let track =
+        load_track(&Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/tracks/thesis-ch5.toml"))
+            .expect("thesis track");
+    for seed in 1..=BATCH_DRIVES {
+        let options = SimOptions { seed, minutes: Some(10.0), imu_binary: true, ..SimOptions::default() };
+        simulate_drive(&track, &options, &root.join(format!("d{seed}"))).expect("simulates");
+    }
+    let mut group = c.benchmark_group("batch");
+    group.sample_size(10);
+    for jobs in [1, 2] {
+        group.bench_function(format!("{BATCH_DRIVES} drives of 10 min, {jobs} jobs"), |b| {
+            b.iter_batched(
+                || tempfile::tempdir().expect("output dir"),
+                |out| {
+                    let o = BatchOptions {
+                        root: root.clone(),
+                        out_dir: out.path().to_path_buf(),
+                        db: out.path().join("network.gpkg"),
+                        jobs,
+                        formats: ["landxml", "gdf", "adas", "report"].map(String::from).to_vec(),
+                        settings: Settings::default(),
+                        force: true,
+                    };
+                    let s = run_batch(&o, &|_| {}).expect("batch runs");
+                    assert_eq!(s.converted as u64, BATCH_DRIVES, "every drive converts");
+                    out
+                },
+                BatchSize::PerIteration,
+            )
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, sixty_minute_drive, batch);
+criterion_main!(benches);

@@ -1,0 +1,62 @@
+//! A 60-minute simulated drive for the benchmarks: the thesis §5.2 track (13 elements,
+//! 7290 m) driven five times in a row, every other copy mirrored so the road never
+//! crosses itself, with a rolling profile (±1 % grades, 400 m vertical curves). At the
+//! simulator's ≈ 36 km/h that is 60 minutes of logs: ≈ 360 000 IMU samples (100 Hz),
+//! 36 000 ABS records (10 Hz), 3 600 NMEA epochs (1 Hz), an SBET at 50 Hz.
+
+use std::path::Path;
+use trasse_core::alignment::ElementSpec;
+use trasse_core::{Alignment, ElementKind, Profile, Pvi};
+use trasse_sim::{load_track, simulate_drive, DriveSummary, SimOptions, Track};
+
+/// Copies of the thesis track in the long road.
+pub const COPIES: usize = 5;
+/// Drive duration, minutes.
+pub const MINUTES: f64 = 60.0;
+
+/// The long road as a simulator track.
+pub fn long_track() -> Track {
+    let thesis =
+        load_track(&Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/tracks/thesis-ch5.toml"))
+            .expect("the thesis track loads");
+    let mut specs = Vec::new();
+    for copy in 0..COPIES {
+        let sign = if copy % 2 == 0 { 1.0 } else { -1.0 };
+        for e in &thesis.alignment.elements {
+            let (k0, k1) = (sign * e.curvature_start_per_m, sign * e.curvature_end_per_m);
+            specs.push(match e.kind {
+                ElementKind::Line => ElementSpec::Line { length_m: e.length_m },
+                ElementKind::Arc => ElementSpec::Arc { length_m: e.length_m, curvature_per_m: k0 },
+                ElementKind::Clothoid => ElementSpec::Clothoid {
+                    length_m: e.length_m,
+                    curvature_start_per_m: k0,
+                    curvature_end_per_m: k1,
+                },
+            });
+        }
+    }
+    let start = thesis.alignment.elements[0].start;
+    let mut a = Alignment::from_chain("long", start, 0.0, &specs).expect("a valid chain");
+    let end = a.sta_end_m();
+    let mut pvis =
+        vec![Pvi { station_m: 0.0, elevation_m: 250.0, curve_length_m: 0.0, sigma_elevation_m: None }];
+    let mut sta = 2000.0;
+    let mut z = 250.0;
+    let mut up = true;
+    while sta < end - 2000.0 {
+        z += if up { 20.0 } else { -20.0 };
+        up = !up;
+        pvis.push(Pvi { station_m: sta, elevation_m: z, curve_length_m: 400.0, sigma_elevation_m: None });
+        sta += 2000.0;
+    }
+    pvis.push(Pvi { station_m: end, elevation_m: z, curve_length_m: 0.0, sigma_elevation_m: None });
+    a.profile = Some(Profile::new(pvis).expect("a valid profile"));
+    Track::from_alignment(a, &thesis.crs).expect("a drivable track")
+}
+
+/// Simulates the 60-minute drive into `dir`, with `seed`; the IMU as MOTION1.BIN, or
+/// as MOTION1.TXT when `text_imu` (for comparisons with text parsers).
+pub fn write_long_drive(dir: &Path, seed: u64, text_imu: bool) -> DriveSummary {
+    let options = SimOptions { seed, minutes: Some(MINUTES), imu_binary: !text_imu, ..SimOptions::default() };
+    simulate_drive(&long_track(), &options, dir).expect("the long drive simulates")
+}

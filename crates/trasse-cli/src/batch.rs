@@ -1,0 +1,314 @@
+//! Nightly batch: every drive under a root converted in parallel into one GeoPackage
+//! network database, skipping drives whose inputs and settings have not changed.
+//!
+//! Safety: each drive's per-drive files are written atomically, then its rows go into
+//! the database in one SQLite transaction (`trasse-export-gpkg` upserts by `drive_id`),
+//! with database writes serialised by a mutex. The `drives` row — holding the input
+//! digest — is part of that transaction, so a drive counts as done exactly when its
+//! transaction committed; a killed run leaves the database as of the last commit and the
+//! next run redoes the rest. A failing or panicking drive is reported and the others go on.
+
+use crate::pipeline::{self, Settings, Stage, Written, INPUT_DIGEST_KEY};
+use rayon::prelude::*;
+use std::collections::{BTreeMap, HashMap};
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+use std::time::Instant;
+use trasse_core::registry::{Exporter, Registry};
+
+/// Options of a batch run.
+#[derive(Debug, Clone)]
+pub struct BatchOptions {
+    /// Root directory searched for drives.
+    pub root: PathBuf,
+    /// Output directory of the per-drive files.
+    pub out_dir: PathBuf,
+    /// The GeoPackage network database.
+    pub db: PathBuf,
+    /// Worker threads.
+    pub jobs: usize,
+    /// Per-drive exporters (`gpkg` is the database and is always written).
+    pub formats: Vec<String>,
+    /// Processing settings of every drive.
+    pub settings: Settings,
+    /// Convert even drives that are unchanged.
+    pub force: bool,
+}
+
+/// What happened to one drive.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Status {
+    /// Converted and written.
+    Converted,
+    /// Unchanged since the last run.
+    Skipped,
+    /// Failed; the database holds its previous rows, if any.
+    Failed,
+}
+
+/// One drive's line of the run summary.
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct DriveResult {
+    /// The drive directory.
+    pub dir: PathBuf,
+    /// Drive id, when known.
+    pub drive_id: Option<String>,
+    /// Outcome.
+    pub status: Status,
+    /// Why it failed.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub error: Option<String>,
+    /// Digest of inputs and settings.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub input_sha256: Option<String>,
+    /// Elements recovered.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub elements: Option<usize>,
+    /// Files written.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub outputs: Vec<Written>,
+    /// Wall time of this drive, s.
+    pub seconds: f64,
+}
+
+/// The run summary (`batch-summary.json`).
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct BatchSummary {
+    /// Software version.
+    pub software: String,
+    /// The root searched.
+    pub root: PathBuf,
+    /// The database written.
+    pub db: PathBuf,
+    /// Worker threads.
+    pub jobs: usize,
+    /// Drives found.
+    pub drives: usize,
+    /// Drives converted.
+    pub converted: usize,
+    /// Drives skipped as unchanged.
+    pub skipped: usize,
+    /// Drives failed.
+    pub failed: usize,
+    /// Wall time of the run, s.
+    pub seconds: f64,
+    /// Per drive, in directory order.
+    pub results: Vec<DriveResult>,
+}
+
+/// Whether `dir` holds a drive: a `drive.toml`, a comma2k19 segment, or any file of the
+/// default name patterns (an ambiguous one too: converting it then says what is wrong).
+pub fn is_drive(dir: &Path) -> bool {
+    dir.join("drive.toml").is_file()
+        || trasse_import::comma2k19::is_segment(dir)
+        || match trasse_import::discover::discover(dir) {
+            Ok(files) => files != trasse_import::discover::DriveFiles::default(),
+            Err(_) => true,
+        }
+}
+
+/// The drive directories under `root` (itself included), sorted; a drive's
+/// subdirectories, dot-directories and `skip` (the output directory) are not searched.
+pub fn find_drives(root: &Path, skip: &Path) -> std::io::Result<Vec<PathBuf>> {
+    let skip = skip.canonicalize().ok();
+    let mut out = Vec::new();
+    let mut stack = vec![root.to_path_buf()];
+    while let Some(dir) = stack.pop() {
+        if skip.is_some() && dir.canonicalize().ok() == skip {
+            continue;
+        }
+        if is_drive(&dir) {
+            out.push(dir);
+            continue;
+        }
+        for entry in std::fs::read_dir(&dir)? {
+            let entry = entry?;
+            if entry.file_type()?.is_dir() && !entry.file_name().to_string_lossy().starts_with('.') {
+                stack.push(entry.path());
+            }
+        }
+    }
+    out.sort();
+    Ok(out)
+}
+
+/// Input digest → drive id of every drive in the database's `drives` table (empty when
+/// there is no database yet). Opening read-write lets SQLite roll back a transaction a
+/// killed run left behind.
+pub fn done_drives(db: &Path) -> Result<HashMap<String, String>, rusqlite::Error> {
+    let mut out = HashMap::new();
+    if !db.is_file() {
+        return Ok(out);
+    }
+    let conn = rusqlite::Connection::open(db)?;
+    let has: bool = conn
+        .query_row("SELECT count(*) FROM sqlite_master WHERE type = 'table' AND name = 'drives'", [], |r| {
+            r.get::<_, i64>(0)
+        })
+        .map(|n| n > 0)?;
+    if !has {
+        return Ok(out);
+    }
+    let mut st = conn.prepare("SELECT drive_id, settings FROM drives")?;
+    let rows = st.query_map([], |r| Ok((r.get::<_, String>(0)?, r.get::<_, Option<String>>(1)?)))?;
+    for row in rows {
+        let (id, settings) = row?;
+        let map: BTreeMap<String, String> =
+            settings.and_then(|s| serde_json::from_str(&s).ok()).unwrap_or_default();
+        if let Some(d) = map.get(INPUT_DIGEST_KEY) {
+            out.insert(d.clone(), id);
+        }
+    }
+    Ok(out)
+}
+
+/// State shared by the workers behind the database lock.
+struct Db {
+    /// Drive id → directory of the drives written or skipped in this run.
+    ids: HashMap<String, PathBuf>,
+}
+
+fn message(e: &(dyn std::error::Error + 'static)) -> String {
+    let mut s = e.to_string();
+    let mut cause = e.source();
+    while let Some(c) = cause {
+        s.push_str(": ");
+        s.push_str(&c.to_string());
+        cause = c.source();
+    }
+    s
+}
+
+/// Converts one drive (or skips it); errors are returned as text for the summary.
+fn one_drive(
+    dir: &Path,
+    o: &BatchOptions,
+    registry: &Registry,
+    done: &HashMap<String, String>,
+    db: &Mutex<Db>,
+) -> Result<DriveResult, (Option<String>, String)> {
+    let start = Instant::now();
+    let hashed = pipeline::checksums(dir, &o.settings).map_err(|e| (None, message(&e)))?;
+    let digest = hashed.1.clone();
+    if let Some(id) = done.get(&digest).filter(|_| !o.force) {
+        let all_there = o
+            .formats
+            .iter()
+            .all(|f| pipeline::output_path(registry, f, &o.out_dir, id).is_some_and(|p| p.is_file()));
+        if all_there {
+            let mut g = db.lock().unwrap_or_else(|p| p.into_inner());
+            g.ids.insert(id.clone(), dir.to_path_buf());
+            return Ok(DriveResult {
+                dir: dir.to_path_buf(),
+                drive_id: Some(id.clone()),
+                status: Status::Skipped,
+                error: None,
+                input_sha256: Some(digest),
+                elements: None,
+                outputs: vec![],
+                seconds: start.elapsed().as_secs_f64(),
+            });
+        }
+    }
+    let p = pipeline::process_hashed_drive(dir, &o.settings, hashed, &|_: Stage| {})
+        .map_err(|e| (None, message(&e)))?;
+    let id = Some(p.drive_id.clone());
+    if let Some(other) = db.lock().unwrap_or_else(|p| p.into_inner()).ids.get(&p.drive_id) {
+        let why = format!(
+            "drive id {} is also the id of {}; give one a drive.toml [drive] id",
+            p.drive_id,
+            other.display()
+        );
+        return Err((id, why));
+    }
+    let mut outputs = pipeline::export_drive(&p, registry, &o.formats, &o.out_dir, &|_| {})
+        .map_err(|e| (id.clone(), message(&e)))?;
+    {
+        let mut g = db.lock().unwrap_or_else(|p| p.into_inner());
+        if let Some(other) = g.ids.get(&p.drive_id) {
+            let why = format!("drive id {} is also the id of {}", p.drive_id, other.display());
+            return Err((id, why));
+        }
+        trasse_export_gpkg::GpkgExporter.export(&p.input(), &o.db).map_err(|e| (id.clone(), message(&e)))?;
+        g.ids.insert(p.drive_id.clone(), dir.to_path_buf());
+    }
+    let bytes = std::fs::metadata(&o.db).map(|m| m.len()).unwrap_or(0);
+    outputs.push(Written { format: "gpkg".into(), path: o.db.clone(), bytes });
+    Ok(DriveResult {
+        dir: dir.to_path_buf(),
+        drive_id: id,
+        status: Status::Converted,
+        error: None,
+        input_sha256: Some(p.input_sha256.clone()),
+        elements: Some(p.alignment.elements.len()),
+        outputs,
+        seconds: start.elapsed().as_secs_f64(),
+    })
+}
+
+/// Runs the batch; `on_done` is called after each drive (from the worker threads).
+pub fn run_batch(
+    o: &BatchOptions,
+    on_done: &(dyn Fn(&DriveResult) + Sync),
+) -> Result<BatchSummary, Box<dyn std::error::Error + Send + Sync>> {
+    let start = Instant::now();
+    let registry = crate::registry::build();
+    pipeline::check_formats(&registry, &o.formats)?;
+    std::fs::create_dir_all(&o.out_dir)?;
+    let drives = find_drives(&o.root, &o.out_dir)?;
+    let done = done_drives(&o.db).map_err(|e| format!("database {}: {e}", o.db.display()))?;
+    let db = Mutex::new(Db { ids: HashMap::new() });
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(o.jobs.max(1)).build()?;
+    let results: Vec<DriveResult> = pool.install(|| {
+        drives
+            .par_iter()
+            .map(|dir| {
+                let start = Instant::now();
+                let run = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+                    one_drive(dir, o, &registry, &done, &db)
+                }));
+                let r = match run {
+                    Ok(Ok(r)) => r,
+                    Ok(Err((drive_id, error))) => failed(dir, drive_id, error, start),
+                    Err(panic) => {
+                        let what = panic
+                            .downcast_ref::<&str>()
+                            .map(|s| s.to_string())
+                            .or_else(|| panic.downcast_ref::<String>().cloned())
+                            .unwrap_or_else(|| "unknown panic".into());
+                        failed(dir, None, format!("internal error (panic): {what}"), start)
+                    }
+                };
+                on_done(&r);
+                r
+            })
+            .collect()
+    });
+    let count = |s: Status| results.iter().filter(|r| r.status == s).count();
+    Ok(BatchSummary {
+        software: pipeline::software_version(),
+        root: o.root.clone(),
+        db: o.db.clone(),
+        jobs: o.jobs.max(1),
+        drives: results.len(),
+        converted: count(Status::Converted),
+        skipped: count(Status::Skipped),
+        failed: count(Status::Failed),
+        seconds: start.elapsed().as_secs_f64(),
+        results,
+    })
+}
+
+fn failed(dir: &Path, drive_id: Option<String>, error: String, start: Instant) -> DriveResult {
+    DriveResult {
+        dir: dir.to_path_buf(),
+        drive_id,
+        status: Status::Failed,
+        error: Some(error),
+        input_sha256: None,
+        elements: None,
+        outputs: vec![],
+        seconds: start.elapsed().as_secs_f64(),
+    }
+}

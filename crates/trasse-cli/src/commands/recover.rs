@@ -1,0 +1,141 @@
+//! `trasse recover TRAJ.csv --crs EPSG:XXXX --out DIR`: the geometry recovery stage
+//! alone, from any trajectory CSV (georeferenced drive, GNSS track) to the alignment
+//! model (`<stem>.alignment.json`), LandXML (`<stem>.xml`) and the other `--format`s.
+
+use super::BadInput;
+use anyhow::Context;
+use std::path::{Path, PathBuf};
+use trasse_core::registry::ExportInput;
+use trasse_recover::{recover, HeadingBias, RecoverOptions, Smoothing};
+
+/// Arguments of `trasse recover`.
+#[derive(clap::Args)]
+pub struct Args {
+    /// Trajectory CSV (time,easting,northing[,height,…] or lat/lon columns)
+    pub trajectory: PathBuf,
+    /// CRS of the easting/northing columns (or the target grid for lat/lon), e.g. EPSG:25832
+    #[arg(long)]
+    pub crs: Option<String>,
+    /// Output directory (created)
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Smoothing of the positions: `auto` (the CSV's σ columns, else generalised
+    /// cross-validation), `gcv`, `none` (interpolate), or a σ in metres
+    #[arg(long, default_value = "auto")]
+    pub smoothing: String,
+    /// Further exporters besides LandXML, comma-separated (see `trasse formats`)
+    #[arg(long, value_delimiter = ',')]
+    pub format: Vec<String>,
+    /// Design speed for the RAS-L element checks, km/h
+    #[arg(long)]
+    pub design_speed: Option<f64>,
+    /// Gyro heading-bias estimation: `auto` (dead-reckoned trajectories), `on`, `off`
+    #[arg(long, default_value = "auto")]
+    pub heading_bias: String,
+}
+
+/// Parses `--smoothing`.
+fn smoothing(text: &str) -> Result<Smoothing, BadInput> {
+    match text.trim() {
+        "auto" => Ok(Smoothing::FromTrajectory),
+        "gcv" => Ok(Smoothing::Gcv),
+        "none" => Ok(Smoothing::Interpolate),
+        other => match other.parse::<f64>() {
+            Ok(s) if s > 0.0 && s.is_finite() => Ok(Smoothing::SigmaM(s)),
+            _ => Err(BadInput(format!(
+                "--smoothing {other}: expected auto, gcv, none or a positive σ in metres"
+            ))),
+        },
+    }
+}
+
+pub fn run(args: &Args) -> anyhow::Result<()> {
+    if !args.trajectory.is_file() {
+        return Err(BadInput(format!("{}: no such file", args.trajectory.display())).into());
+    }
+    let smoothing = smoothing(&args.smoothing)?;
+    let heading_bias = match args.heading_bias.as_str() {
+        "auto" => HeadingBias::Auto,
+        "on" => HeadingBias::Estimate,
+        "off" => HeadingBias::Off,
+        other => return Err(BadInput(format!("--heading-bias {other}: expected auto, on or off")).into()),
+    };
+    let registry = crate::registry::build();
+    let mut formats = vec!["landxml".to_string()];
+    for f in &args.format {
+        let f = f.trim();
+        if f.is_empty() || formats.iter().any(|g| g == f) {
+            continue;
+        }
+        if registry.exporter(f).is_none() {
+            let names: Vec<&str> = registry.exporters().iter().map(|e| e.name()).collect();
+            return Err(
+                BadInput(format!("--format {f}: unknown; this build knows {}", names.join(", "))).into()
+            );
+        }
+        formats.push(f.to_string());
+    }
+    let traj = trasse_import::read_trajectory_csv(&args.trajectory, args.crs.as_deref())?;
+    let stem = stem_of(&args.trajectory);
+    let options = RecoverOptions {
+        name: stem.clone(),
+        smoothing,
+        heading_bias,
+        design_speed_kmh: args.design_speed,
+        ..RecoverOptions::default()
+    };
+    let rec = recover(&traj, &options)
+        .with_context(|| format!("recovering the alignment of {}", args.trajectory.display()))?;
+    std::fs::create_dir_all(&args.out).map_err(|e| trasse_core::Error::io(&args.out, e))?;
+    let json_path = args.out.join(format!("{stem}.alignment.json"));
+    trasse_core::atomic::write_bytes_atomically(&json_path, rec.alignment.to_json().as_bytes())?;
+    let crs = rec.alignment.crs.clone().or_else(|| traj.crs.clone());
+    let alignments = [rec.alignment];
+    let input = ExportInput {
+        drive_id: &stem,
+        alignments: &alignments,
+        trajectory: Some(&traj),
+        curvature: &rec.curvature,
+        crs: crs.as_deref(),
+        drive: None,
+    };
+    let mut written = vec![json_path];
+    for f in &formats {
+        let exporter = registry.exporter(f).expect("checked above");
+        let path = args.out.join(format!("{stem}.{}", exporter.extension()));
+        exporter.export(&input, &path).with_context(|| format!("writing {}", path.display()))?;
+        written.push(path);
+    }
+    let a = &alignments[0];
+    eprintln!(
+        "{}: {} elements over {:.1} m, residual RMS {:.3} m{}",
+        args.trajectory.display(),
+        a.elements.len(),
+        a.length_m(),
+        rec.residual_rms_m,
+        rec.heading_bias_per_m
+            .map(|(b, s)| format!(", heading bias {b:.3e} ± {s:.1e} 1/m"))
+            .unwrap_or_default()
+    );
+    for p in written {
+        println!("{}", p.display());
+    }
+    Ok(())
+}
+
+/// File stem of the trajectory, used for the output names.
+fn stem_of(path: &Path) -> String {
+    path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "trajectory".into())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn smoothing_values() {
+        assert_eq!(smoothing("auto").unwrap(), Smoothing::FromTrajectory);
+        assert_eq!(smoothing("0.02").unwrap(), Smoothing::SigmaM(0.02));
+        assert!(smoothing("-1").is_err() && smoothing("lots").is_err());
+    }
+}

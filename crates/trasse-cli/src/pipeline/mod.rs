@@ -1,0 +1,328 @@
+//! One drive from logs to outputs: import → georeferencing → recovery ([`process_drive`])
+//! and export ([`export_drive`]), through the stage crates' public APIs only.
+//! `trasse convert` runs both for one drive; `trasse batch` runs them for many in
+//! parallel and writes the GeoPackage itself, one drive at a time.
+
+pub mod inputs;
+pub mod summary;
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+use trasse_core::registry::{
+    CurvatureSample, DriveMetadata, ExportInput, ImportOptions, Registry, SourceFile,
+};
+use trasse_core::{Alignment, Trajectory, TrajectorySource};
+use trasse_georef::pipeline::{georeference, GeorefOptions};
+use trasse_recover::{recover, RecoverOptions};
+
+/// The exporters `convert` runs when `--format` is not given.
+pub const DEFAULT_FORMATS: [&str; 5] = ["landxml", "gpkg", "gdf", "adas", "report"];
+
+/// How a drive is processed; part of the digest `batch` compares.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Settings {
+    /// Van profile replacing the drive's `van.toml`.
+    pub van: Option<PathBuf>,
+    /// Output CRS (`EPSG:…`); `None`: the drive's (manifest, else its UTM zone).
+    pub crs: Option<String>,
+    /// Trajectory source; `None`: fused when the drive has ABS pulses, else GNSS, else the SBET.
+    pub source: Option<TrajectorySource>,
+    /// Skip and count malformed lines instead of failing.
+    pub lenient: bool,
+    /// Design speed for the element checks, km/h.
+    pub design_speed_kmh: Option<f64>,
+}
+
+impl Settings {
+    /// The settings as sorted key/value text (the `drives.settings` column), with the
+    /// software version: a new trasse reprocesses every drive.
+    pub fn to_map(&self) -> BTreeMap<String, String> {
+        let mut m = BTreeMap::new();
+        m.insert("software".into(), software_version());
+        m.insert("crs".into(), self.crs.clone().unwrap_or_else(|| "auto".into()));
+        m.insert("source".into(), self.source.map_or("auto".into(), |s| s.as_str().to_string()));
+        m.insert("lenient".into(), self.lenient.to_string());
+        m.insert("design_speed_kmh".into(), self.design_speed_kmh.map_or("none".into(), |v| v.to_string()));
+        if let Some(v) = &self.van {
+            m.insert("van".into(), v.display().to_string());
+        }
+        m
+    }
+}
+
+/// `trasse <version>`.
+pub fn software_version() -> String {
+    format!("trasse {}", env!("CARGO_PKG_VERSION"))
+}
+
+/// A stage of the pipeline, for progress display and error messages.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Stage {
+    /// Hashing the input files.
+    Checksums,
+    /// Reading the logs.
+    Import,
+    /// Georeferencing.
+    Georef,
+    /// Geometry recovery.
+    Recover,
+    /// Writing outputs.
+    Export,
+}
+
+impl std::fmt::Display for Stage {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            Stage::Checksums => "checksums",
+            Stage::Import => "import",
+            Stage::Georef => "georeferencing",
+            Stage::Recover => "recovery",
+            Stage::Export => "export",
+        })
+    }
+}
+
+/// A stage failed for a drive; the stage's error is the source (exit codes look at it).
+#[derive(Debug, thiserror::Error)]
+#[error("drive {drive}: {stage} failed")]
+pub struct StageError {
+    /// The drive directory.
+    pub drive: String,
+    /// Which stage.
+    pub stage: Stage,
+    /// Why.
+    #[source]
+    pub source: trasse_core::Error,
+}
+
+/// A pipeline result; the error boxed (it is large and rare).
+pub type StageResult<T> = Result<T, Box<StageError>>;
+
+/// Wall time of each stage, s.
+#[derive(Debug, Clone, Copy, Default, PartialEq, serde::Serialize)]
+pub struct Timings {
+    /// Hashing the inputs.
+    pub checksums_s: f64,
+    /// Import.
+    pub import_s: f64,
+    /// Georeferencing.
+    pub georef_s: f64,
+    /// Recovery.
+    pub recover_s: f64,
+    /// Export (all formats).
+    pub export_s: f64,
+}
+
+/// A processed drive: everything the exporters read, owned.
+#[derive(Debug, Clone)]
+pub struct Processed {
+    /// Drive id (manifest `id`, else the directory name).
+    pub drive_id: String,
+    /// The recovered alignment.
+    pub alignment: Alignment,
+    /// The georeferenced trajectory.
+    pub trajectory: Trajectory,
+    /// Observed and fitted curvature.
+    pub curvature: Vec<CurvatureSample>,
+    /// Provenance, sensor summary, accuracy, notes.
+    pub meta: DriveMetadata,
+    /// Digest of inputs and settings ([`inputs::input_digest`]).
+    pub input_sha256: String,
+    /// RMS of the orthogonal position residuals of the recovery, m.
+    pub residual_rms_m: f64,
+    /// Stage times.
+    pub timings: Timings,
+}
+
+impl Processed {
+    /// The exporters' view of the drive.
+    pub fn input(&self) -> ExportInput<'_> {
+        ExportInput {
+            drive_id: &self.drive_id,
+            alignments: std::slice::from_ref(&self.alignment),
+            trajectory: Some(&self.trajectory),
+            curvature: &self.curvature,
+            crs: self.trajectory.crs.as_deref(),
+            drive: Some(&self.meta),
+        }
+    }
+}
+
+/// Settings key holding the input digest in `DriveMetadata::settings` (and so in the
+/// GeoPackage's `drives.settings`).
+pub const INPUT_DIGEST_KEY: &str = "input_sha256";
+
+/// The trajectory source to produce for these streams.
+fn choose_source(
+    s: &trasse_core::stream::DriveStreams,
+    wanted: Option<TrajectorySource>,
+) -> TrajectorySource {
+    wanted.unwrap_or(if !s.abs.is_empty() {
+        TrajectorySource::Fused
+    } else if !s.gnss.is_empty() {
+        TrajectorySource::Gnss
+    } else {
+        TrajectorySource::Reference
+    })
+}
+
+/// The drive's input files with their SHA-256, and the digest of the files, the
+/// settings and the directory's name (two copies of a drive without a manifest id
+/// become two drives named after their directories).
+pub fn checksums(dir: &Path, settings: &Settings) -> StageResult<(Vec<SourceFile>, String)> {
+    let fail =
+        |source| Box::new(StageError { drive: dir.display().to_string(), stage: Stage::Checksums, source });
+    let files = inputs::source_files(dir, settings.van.as_deref()).map_err(fail)?;
+    let mut keyed = settings.to_map();
+    let name = dir.canonicalize().ok().and_then(|d| d.file_name().map(|n| n.to_string_lossy().into_owned()));
+    keyed.insert("drive_dir".into(), name.unwrap_or_default());
+    let digest = inputs::input_digest(&files, &keyed);
+    Ok((files, digest))
+}
+
+/// Import, georeferencing and recovery of the drive in `dir`; `progress` is called as
+/// each stage starts.
+pub fn process_drive(dir: &Path, settings: &Settings, progress: &dyn Fn(Stage)) -> StageResult<Processed> {
+    progress(Stage::Checksums);
+    let t0 = Instant::now();
+    let hashed = checksums(dir, settings)?;
+    let checksums_s = t0.elapsed().as_secs_f64();
+    let mut p = process_hashed_drive(dir, settings, hashed, progress)?;
+    p.timings.checksums_s = checksums_s;
+    Ok(p)
+}
+
+/// [`process_drive`] with the [`checksums`] already computed (by `batch`, which needs
+/// them first to decide whether to skip the drive).
+pub fn process_hashed_drive(
+    dir: &Path,
+    settings: &Settings,
+    (source_files, digest): (Vec<SourceFile>, String),
+    progress: &dyn Fn(Stage),
+) -> StageResult<Processed> {
+    let drive = dir.display().to_string();
+    let fail = |stage| {
+        let drive = drive.clone();
+        move |source| Box::new(StageError { drive, stage, source })
+    };
+    let mut timings = Timings::default();
+
+    progress(Stage::Import);
+    let t0 = Instant::now();
+    let mut imported = trasse_import::import_drive(dir, &ImportOptions { lenient: settings.lenient })
+        .map_err(fail(Stage::Import))?;
+    if let Some(v) = &settings.van {
+        let van = trasse_import::manifest::read_van(v).map_err(fail(Stage::Import))?;
+        // The importer applied the drive's IMU signs; undo them and apply the override's (±1 each).
+        let gyro = f64::from(imported.van.imu.gyro_sign * van.imu.gyro_sign);
+        let accel = f64::from(imported.van.imu.accel_sign * van.imu.accel_sign);
+        for s in &mut imported.streams.imu {
+            s.rate_deg_s[2] *= gyro;
+            s.accel_mps2[0] *= accel;
+        }
+        imported.van = van;
+    }
+    timings.import_s = t0.elapsed().as_secs_f64();
+    let streams = &imported.streams;
+    let drive_id = streams.drive_id.clone();
+
+    progress(Stage::Georef);
+    let t0 = Instant::now();
+    let options = GeorefOptions {
+        source: choose_source(streams, settings.source),
+        crs: settings.crs.clone().or_else(|| imported.crs.clone()),
+        ..GeorefOptions::default()
+    };
+    let geo = georeference(streams, &imported.van, &options).map_err(fail(Stage::Georef))?;
+    timings.georef_s = t0.elapsed().as_secs_f64();
+
+    progress(Stage::Recover);
+    let t0 = Instant::now();
+    let ropts = RecoverOptions {
+        name: drive_id.clone(),
+        design_speed_kmh: settings.design_speed_kmh,
+        ..RecoverOptions::default()
+    };
+    let rec = recover(&geo.trajectory, &ropts).map_err(fail(Stage::Recover))?;
+    timings.recover_s = t0.elapsed().as_secs_f64();
+
+    let accuracy = summary::accuracy_vs_reference(&geo.trajectory, streams).map_err(fail(Stage::Georef))?;
+    let mut settings_map = settings.to_map();
+    settings_map.insert(INPUT_DIGEST_KEY.into(), digest.clone());
+    settings_map.insert("trajectory_source".into(), geo.report.source.as_str().into());
+    let ep = &geo.trajectory.epochs;
+    let meta = DriveMetadata {
+        source_files,
+        start_time_s: ep.first().map(|e| e.time_s),
+        end_time_s: ep.last().map(|e| e.time_s),
+        gps_week: geo.trajectory.gps_week,
+        software_version: Some(software_version()),
+        settings: settings_map,
+        sensor_summary: summary::sensor_summary(&imported.diagnostics),
+        accuracy,
+        notes: summary::notes(&imported.diagnostics, &geo.report),
+    };
+    Ok(Processed {
+        drive_id,
+        alignment: rec.alignment,
+        trajectory: geo.trajectory,
+        curvature: rec.curvature,
+        meta,
+        input_sha256: digest,
+        residual_rms_m: rec.residual_rms_m,
+        timings,
+    })
+}
+
+/// One written output.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct Written {
+    /// Exporter name.
+    pub format: String,
+    /// The file.
+    pub path: PathBuf,
+    /// Its size, bytes.
+    pub bytes: u64,
+}
+
+/// The output path of `format` for a drive: `DIR/<id>.<extension>`.
+pub fn output_path(registry: &Registry, format: &str, out_dir: &Path, drive_id: &str) -> Option<PathBuf> {
+    registry.exporter(format).map(|e| out_dir.join(format!("{drive_id}.{}", e.extension())))
+}
+
+/// Checks that every requested format is a registered exporter; the unknown one's name
+/// and the known ones otherwise.
+pub fn check_formats(registry: &Registry, formats: &[String]) -> Result<(), String> {
+    for f in formats {
+        if registry.exporter(f).is_none() {
+            let known: Vec<&str> = registry.exporters().iter().map(|e| e.name()).collect();
+            return Err(format!("unknown format {f:?}; this build writes {}", known.join(", ")));
+        }
+    }
+    Ok(())
+}
+
+/// Writes `formats` of the drive into `out_dir` (each file atomically); `progress` is
+/// called with each format before it is written. Formats must have passed [`check_formats`].
+pub fn export_drive(
+    p: &Processed,
+    registry: &Registry,
+    formats: &[String],
+    out_dir: &Path,
+    progress: &dyn Fn(&str),
+) -> StageResult<Vec<Written>> {
+    let input = p.input();
+    let mut out = Vec::with_capacity(formats.len());
+    for f in formats {
+        progress(f);
+        let exporter = registry.exporter(f).expect("formats checked before");
+        let path = out_dir.join(format!("{}.{}", p.drive_id, exporter.extension()));
+        let fail = |source| Box::new(StageError { drive: p.drive_id.clone(), stage: Stage::Export, source });
+        exporter.export(&input, &path).map_err(fail)?;
+        let bytes = std::fs::metadata(&path).map(|m| m.len()).unwrap_or(0);
+        out.push(Written { format: f.clone(), path, bytes });
+    }
+    Ok(out)
+}

@@ -1,0 +1,196 @@
+//! What the report shows besides the geometry: the sensor summary (the figures
+//! `trasse inspect` prints), notes from the stages, and the accuracy of the trajectory
+//! against the reference trajectory (SBET) when the drive has one.
+
+use trasse_core::angle::wrap_pi;
+use trasse_core::crs::Crs;
+use trasse_core::registry::{AccuracyFigure, SummaryTable};
+use trasse_core::stream::DriveStreams;
+use trasse_core::{Result, Trajectory, TrajectorySource};
+use trasse_georef::pipeline::GeorefReport;
+use trasse_georef::reference::{reference_trajectory, unwrap_angles};
+use trasse_georef::resample::resample;
+use trasse_import::diagnostics::{DriveDiagnostics, StreamDiagnostics};
+
+fn opt(v: Option<f64>, decimals: usize) -> String {
+    v.map_or("-".into(), |x| format!("{x:.decimals$}"))
+}
+
+/// One row per stream the drive has: file, records, GPS time span, rate, gaps, bad lines.
+pub fn sensor_summary(d: &DriveDiagnostics) -> SummaryTable {
+    let s = &d.streams;
+    let streams: [(&str, &StreamDiagnostics); 7] = [
+        ("abs", &s.abs),
+        ("abs_time", &s.abs_time),
+        ("imu", &s.imu),
+        ("imu_events", &s.imu_events),
+        ("pos_events", &s.pos_events),
+        ("reference", &s.reference),
+        ("gnss", &s.gnss),
+    ];
+    let columns = [
+        "stream",
+        "file",
+        "records",
+        "start, GPS s",
+        "end, GPS s",
+        "rate, Hz",
+        "gaps",
+        "longest gap, s",
+        "bad lines",
+    ];
+    let rows = streams
+        .iter()
+        .filter(|(_, st)| st.file.is_some())
+        .map(|(name, st)| {
+            let file = st.file.as_deref().unwrap_or("");
+            let file = std::path::Path::new(file)
+                .file_name()
+                .map_or(file.into(), |n| n.to_string_lossy().into_owned());
+            vec![
+                name.to_string(),
+                file,
+                st.records.to_string(),
+                opt(st.start_gps_s, 3),
+                opt(st.end_gps_s, 3),
+                opt(st.rate_hz, 2),
+                st.gaps.to_string(),
+                opt(st.longest_gap_s, 2),
+                st.bad_lines.to_string(),
+            ]
+        })
+        .collect();
+    SummaryTable { columns: columns.iter().map(|c| c.to_string()).collect(), rows }
+}
+
+/// Notes for the report: import and georeferencing warnings and their key figures.
+pub fn notes(d: &DriveDiagnostics, g: &GeorefReport) -> Vec<String> {
+    let mut out: Vec<String> = d.warnings.iter().map(|w| format!("import: {w}")).collect();
+    if let Some(st) = &d.streams.abs.stationary {
+        out.push(format!(
+            "abs: {} stationary periods, {:.1} s in total (gyro bias estimated in each)",
+            st.periods, st.total_s
+        ));
+    }
+    if let Some(f) = &d.streams.imu.time_fit {
+        out.push(format!(
+            "imu: PC→GPS clock fit over {} sync pairs, residual RMS {} ms",
+            f.pairs,
+            opt(f.residual_rms_s.map(|r| r * 1e3), 3)
+        ));
+    }
+    if g.heading_check.windows > 0 {
+        out.push(format!(
+            "georef: gyro vs rear-wheel heading over {} windows of 10 s: RMS {:.3}°, max {:.3}°",
+            g.heading_check.windows, g.heading_check.rms_difference_deg, g.heading_check.max_difference_deg
+        ));
+    }
+    if let Some(f) = &g.fusion {
+        out.push(format!(
+            "georef: {} GNSS fixes used, {} rejected, {} outages > 5 s; odometer scale error {:.2e}",
+            f.fixes_used,
+            f.fixes_rejected,
+            f.outages.len(),
+            f.mean_odometer_scale_error
+        ));
+    }
+    if !g.gaps.is_empty() {
+        out.push(format!("georef: {} ABS gaps bridged by the accelerometer", g.gaps.len()));
+    }
+    out.extend(g.warnings.iter().map(|w| format!("georef: {w}")));
+    out
+}
+
+/// Root mean square.
+fn rms(v: &[f64]) -> f64 {
+    (v.iter().map(|x| x * x).sum::<f64>() / v.len() as f64).sqrt()
+}
+
+/// The value below which `q` (0..1) of the values lie (nearest rank).
+fn quantile(v: &[f64], q: f64) -> f64 {
+    let mut s = v.to_vec();
+    s.sort_by(f64::total_cmp);
+    let rank = ((q * s.len() as f64).ceil() as usize).clamp(1, s.len());
+    s[rank - 1]
+}
+
+/// Slower than this, headings are not compared (at a standstill they mean nothing).
+const MIN_HEADING_SPEED_MPS: f64 = 1.0;
+
+/// Position, height and heading differences of `t` to the drive's SBET at `t`'s epochs
+/// inside the SBET's time span (the SBET linearly interpolated, eq. 6.2; headings
+/// unwrapped first). Empty when the drive has no SBET, the trajectory *is* the SBET, or
+/// it has no CRS.
+pub fn accuracy_vs_reference(t: &Trajectory, streams: &DriveStreams) -> Result<Vec<AccuracyFigure>> {
+    let is_reference = t.epochs.iter().all(|e| e.source == TrajectorySource::Reference);
+    let Some(crs_name) = t.crs.as_deref() else { return Ok(vec![]) };
+    if streams.reference.len() < 2 || is_reference || t.epochs.is_empty() {
+        return Ok(vec![]);
+    }
+    let r = reference_trajectory(&streams.reference, &Crs::parse(crs_name)?, t.gps_week)?;
+    let rt: Vec<f64> = r.epochs.iter().map(|e| e.time_s).collect();
+    if rt.windows(2).any(|w| w[1] <= w[0]) {
+        return Ok(vec![]);
+    }
+    let times: Vec<f64> = t.epochs.iter().map(|e| e.time_s).collect();
+    if times.windows(2).any(|w| w[1] < w[0]) {
+        return Ok(vec![]);
+    }
+    let col = |f: fn(&trasse_core::TrajectoryEpoch) -> f64| r.epochs.iter().map(f).collect::<Vec<f64>>();
+    let re = resample(&rt, &col(|e| e.easting_m), &times);
+    let rn = resample(&rt, &col(|e| e.northing_m), &times);
+    let rh = resample(&rt, &col(|e| e.height_m), &times);
+    let rpsi = resample(&rt, &unwrap_angles(&col(|e| e.heading_rad)), &times);
+    let (mut horiz, mut height, mut heading) = (Vec::new(), Vec::new(), Vec::new());
+    for (k, e) in t.epochs.iter().enumerate() {
+        if !(re[k].is_finite() && rn[k].is_finite()) {
+            continue;
+        }
+        horiz.push((e.easting_m - re[k]).hypot(e.northing_m - rn[k]));
+        if e.height_m.is_finite() && rh[k].is_finite() {
+            height.push(e.height_m - rh[k]);
+        }
+        if e.heading_rad.is_finite() && rpsi[k].is_finite() && e.speed_mps > MIN_HEADING_SPEED_MPS {
+            heading.push(wrap_pi(e.heading_rad - rpsi[k]).to_degrees());
+        }
+    }
+    if horiz.is_empty() {
+        return Ok(vec![]);
+    }
+    let source = t.epochs[0].source.as_str();
+    let detail = |n: usize| format!("{source} trajectory vs SBET at {n} epochs");
+    let fig = |quantity: &str, value: f64, unit: &str, n: usize| AccuracyFigure {
+        quantity: quantity.into(),
+        value,
+        unit: unit.into(),
+        detail: detail(n),
+    };
+    let mut out = vec![
+        fig("horizontal position difference RMS", rms(&horiz), "m", horiz.len()),
+        fig("horizontal position difference 95 %", quantile(&horiz, 0.95), "m", horiz.len()),
+        fig("horizontal position difference max", quantile(&horiz, 1.0), "m", horiz.len()),
+    ];
+    if !height.is_empty() {
+        out.push(fig("height difference RMS", rms(&height), "m", height.len()));
+    }
+    if !heading.is_empty() {
+        out.push(fig("heading difference RMS (moving)", rms(&heading), "deg", heading.len()));
+        let abs: Vec<f64> = heading.iter().map(|h| h.abs()).collect();
+        out.push(fig("heading difference max (moving)", quantile(&abs, 1.0), "deg", heading.len()));
+    }
+    Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn rms_and_quantiles() {
+        let v = [3.0, 4.0, 0.0, 1.0, 2.0];
+        assert!((rms(&[3.0, 4.0]) - (12.5f64).sqrt()).abs() < 1e-12);
+        assert_eq!(quantile(&v, 1.0), 4.0);
+        assert_eq!(quantile(&v, 0.5), 2.0);
+        assert_eq!(quantile(&v, 0.0), 0.0);
+    }
+}

@@ -1,0 +1,103 @@
+//! ADAS-style shape-point profile: one row per shape point at a fixed spacing along the
+//! road element, as navigation map databases (HERE ADAS, NDS.Live, ADASIS v2) carry it,
+//! sampled from the fitted elements.
+
+use crate::{road_element_id, true_heading_rad};
+use trasse_core::registry::ExportInput;
+use trasse_core::Result;
+
+/// Default spacing of the shape points, m.
+pub const DEFAULT_SPACING_M: f64 = 5.0;
+
+/// One shape point.
+#[derive(Debug, Clone, PartialEq)]
+pub struct AdasRow {
+    /// The road element (one per alignment).
+    pub road_element_id: String,
+    /// Distance from the road element's start, m.
+    pub offset_m: f64,
+    /// WGS84 latitude, degrees.
+    pub lat_deg: f64,
+    /// WGS84 longitude, degrees.
+    pub lon_deg: f64,
+    /// Curvature in 1e-6 /m, positive for a left turn (κ = 1/500 m → 2000).
+    pub curvature_1e6_per_m: i64,
+    /// TRUE heading (clockwise from geodetic north) in 1e-3 degrees, `[0, 360000)`.
+    pub heading_1e3_deg: i64,
+    /// Slope angle in 1e-3 degrees, positive uphill (`None` without a profile).
+    pub slope_1e3_deg: Option<i64>,
+    /// Profile elevation in cm (`None` without a profile).
+    pub elevation_cm: Option<i64>,
+}
+
+/// Shape points of every alignment every `spacing_m` from its start, plus its end.
+///
+/// Headings are *true* azimuths: the rows carry WGS84 latitude/longitude, and a map
+/// database's heading refers to geodetic north at the point, so the grid azimuth of the
+/// model is corrected by the meridian convergence γ (true = grid + γ, see
+/// [`trasse_core::crs::GridFactors`]); in a UTM zone |γ| reaches about 3°.
+pub fn adas_rows(input: &ExportInput<'_>, spacing_m: f64) -> Result<Vec<AdasRow>> {
+    if !(spacing_m > 0.0 && spacing_m.is_finite()) {
+        return Err(trasse_core::Error::invalid(
+            "ADAS shape-point spacing",
+            format!("must be a positive number of metres, got {spacing_m}"),
+        ));
+    }
+    let crs = input.require_crs("ADAS-style")?;
+    let mut out = Vec::new();
+    for (i, a) in input.alignments.iter().enumerate() {
+        if a.elements.is_empty() {
+            continue;
+        }
+        let id = road_element_id(i, a);
+        for s in a.sample(spacing_m) {
+            let (lat_deg, lon_deg) = crs.to_geographic(s.pose.easting_m, s.pose.northing_m)?;
+            let heading_deg = true_heading_rad(&crs, &s.pose)?.to_degrees();
+            let (slope_1e3_deg, elevation_cm) = match &a.profile {
+                Some(p) => {
+                    let (z, g) = p.evaluate(s.station_m);
+                    (Some((g.atan().to_degrees() * 1e3).round() as i64), Some((z * 100.0).round() as i64))
+                }
+                None => (None, None),
+            };
+            out.push(AdasRow {
+                road_element_id: id.clone(),
+                offset_m: s.station_m - a.sta_start_m,
+                lat_deg,
+                lon_deg,
+                curvature_1e6_per_m: (s.curvature_per_m * 1e6).round() as i64,
+                heading_1e3_deg: ((heading_deg * 1e3).round() as i64).rem_euclid(360_000),
+                slope_1e3_deg,
+                elevation_cm,
+            });
+        }
+    }
+    Ok(out)
+}
+
+/// CSV header of `ID.adas.csv` (outputs.md).
+pub const ADAS_CSV_HEADER: &str =
+    "road_element_id,offset_m,lat,lon,curvature_1e-6_per_m,heading_1e-3_deg,slope_1e-3_deg,elevation_cm";
+
+/// The rows as CSV with [`ADAS_CSV_HEADER`]: offsets in mm, lat/lon to 1e-8° (≈ 1 mm),
+/// unknown slope/elevation empty.
+pub fn adas_csv(rows: &[AdasRow]) -> String {
+    let opt = |v: Option<i64>| v.map(|v| v.to_string()).unwrap_or_default();
+    let mut out = String::with_capacity(rows.len() * 70 + 100);
+    out.push_str(ADAS_CSV_HEADER);
+    out.push('\n');
+    for r in rows {
+        out.push_str(&format!(
+            "{},{:.3},{:.8},{:.8},{},{},{},{}\n",
+            crate::csv_field(&r.road_element_id),
+            r.offset_m,
+            r.lat_deg,
+            r.lon_deg,
+            r.curvature_1e6_per_m,
+            r.heading_1e3_deg,
+            opt(r.slope_1e3_deg),
+            opt(r.elevation_cm)
+        ));
+    }
+    out
+}

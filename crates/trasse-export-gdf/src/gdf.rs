@@ -1,0 +1,173 @@
+//! GDF-style attribute rows: one value per attribute and curvimetric interval along a
+//! road element (ISO 14825 / ISO 20524 style, codes from the project's catalogue).
+
+use crate::catalogue::{attribute, AttributeCode};
+use crate::{road_element_id, true_heading_rad};
+use trasse_core::alignment::VerticalKind;
+use trasse_core::registry::ExportInput;
+use trasse_core::{Alignment, ElementKind, Result};
+
+/// One attribute value valid over an interval of a road element.
+#[derive(Debug, Clone, PartialEq)]
+pub struct GdfRow {
+    /// The road element (one per alignment, see [`road_element_id`]).
+    pub road_element_id: String,
+    /// The catalogue entry (code, unit, resolution, direction).
+    pub attribute: &'static AttributeCode,
+    /// The value in the entry's unit, rounded to its resolution.
+    pub value: f64,
+    /// Start of the interval, m from the road element's start.
+    pub pos_from_m: f64,
+    /// End of the interval, m from the road element's start.
+    pub pos_to_m: f64,
+    /// Start as a fraction of the road element's length.
+    pub rel_from: f64,
+    /// End as a fraction of the road element's length.
+    pub rel_to: f64,
+    /// The drive the value was recovered from.
+    pub source_drive: String,
+    /// 1σ of the value in the same unit, when recovery estimated it.
+    pub accuracy: Option<f64>,
+}
+
+/// Builds rows for one road element of length `length_m`.
+struct Rows<'a> {
+    id: String,
+    length_m: f64,
+    drive: &'a str,
+    out: Vec<GdfRow>,
+}
+
+impl Rows<'_> {
+    fn push(&mut self, code: &str, value: f64, from_m: f64, to_m: f64, accuracy: Option<f64>) {
+        let attribute = attribute(code).expect("code is in the compiled-in catalogue");
+        let value = (value / attribute.scale).round() * attribute.scale;
+        // −0.0 after rounding prints as "-0.000"; normalise.
+        let value = if value == 0.0 { 0.0 } else { value };
+        self.out.push(GdfRow {
+            road_element_id: self.id.clone(),
+            attribute,
+            value,
+            pos_from_m: from_m,
+            pos_to_m: to_m,
+            rel_from: from_m / self.length_m,
+            rel_to: to_m / self.length_m,
+            source_drive: self.drive.to_string(),
+            accuracy: accuracy.filter(|a| a.is_finite()),
+        });
+    }
+}
+
+/// Horizontal geometry: type, radius or curvature, clothoid parameter per element, and
+/// the true heading at every element boundary.
+fn horizontal_rows(rows: &mut Rows<'_>, a: &Alignment, crs: &trasse_core::crs::Crs) -> Result<()> {
+    let stations = a.element_stations_m();
+    for (e, sta) in a.elements.iter().zip(&stations) {
+        let (from, to) = (sta - a.sta_start_m, sta - a.sta_start_m + e.length_m);
+        let sigma_r = e.quality.as_ref().and_then(|q| q.sigma_radius_m);
+        match e.kind {
+            ElementKind::Line => {
+                rows.push("GT", 1.0, from, to, None);
+                rows.push("CU", 0.0, from, to, None);
+            }
+            ElementKind::Arc => {
+                let k = e.curvature_start_per_m;
+                rows.push("GT", 2.0, from, to, None);
+                rows.push("RA", 1.0 / k, from, to, sigma_r);
+                // σκ = σR / R² by linear propagation of κ = 1/R.
+                rows.push("CU", k, from, to, sigma_r.map(|s| s * k * k));
+            }
+            ElementKind::Clothoid => {
+                rows.push("GT", 3.0, from, to, None);
+                rows.push("CS", e.curvature_start_per_m, from, to, None);
+                rows.push("CE", e.curvature_end_per_m, from, to, None);
+                rows.push("CP", e.clothoid_parameter_m().unwrap_or(f64::NAN), from, to, None);
+            }
+        }
+    }
+    for tp in a.tangent_points() {
+        let pos = tp.station_m - a.sta_start_m;
+        rows.push("HD", true_heading_rad(crs, &tp.pose)?.to_degrees(), pos, pos, None);
+    }
+    Ok(())
+}
+
+/// Vertical geometry: grades (SL), curves (SS/SE) and elevations (EL) at the element
+/// boundaries, clipped to the road element.
+fn vertical_rows(rows: &mut Rows<'_>, a: &Alignment) {
+    let Some(profile) = &a.profile else { return };
+    let length_m = rows.length_m;
+    let to_pos = |sta: f64| (sta - a.sta_start_m).clamp(0.0, length_m);
+    let mut last_el: Option<f64> = None;
+    for v in profile.elements() {
+        let (from, to) = (to_pos(v.sta_start_m), to_pos(v.sta_end_m));
+        if to - from <= 1e-9 {
+            continue;
+        }
+        let (z_from, g_from) = profile.evaluate(from + a.sta_start_m);
+        let (z_to, g_to) = profile.evaluate(to + a.sta_start_m);
+        match v.kind {
+            VerticalKind::Grade => rows.push("SL", v.grade_start * 100.0, from, to, None),
+            VerticalKind::Curve => {
+                rows.push("SS", g_from * 100.0, from, to, None);
+                rows.push("SE", g_to * 100.0, from, to, None);
+            }
+        }
+        if last_el.is_none_or(|p| (p - from).abs() > 1e-9) {
+            rows.push("EL", z_from, from, from, None);
+        }
+        rows.push("EL", z_to, to, to, None);
+        last_el = Some(to);
+    }
+}
+
+/// The GDF-style rows of every alignment of the drive, in alignment order: per element
+/// geometry type, radius/curvature, clothoid parameter; true headings at the element
+/// boundaries; grades and elevations of the profile when there is one. Needs a CRS
+/// (headings are true azimuths through the meridian convergence).
+pub fn gdf_rows(input: &ExportInput<'_>) -> Result<Vec<GdfRow>> {
+    let crs = input.require_crs("GDF-style")?;
+    let mut out = Vec::new();
+    for (i, a) in input.alignments.iter().enumerate() {
+        let length_m = a.length_m();
+        if length_m <= 0.0 {
+            continue;
+        }
+        let mut rows = Rows { id: road_element_id(i, a), length_m, drive: input.drive_id, out: Vec::new() };
+        horizontal_rows(&mut rows, a, &crs)?;
+        vertical_rows(&mut rows, a);
+        out.append(&mut rows.out);
+    }
+    Ok(out)
+}
+
+/// CSV header of `ID.gdf.csv` (outputs.md).
+pub const GDF_CSV_HEADER: &str = "road_element_id,attribute_code,value,unit,pos_from_m,pos_to_m,rel_from,rel_to,direction,source_drive,accuracy";
+
+/// The rows as CSV with [`GDF_CSV_HEADER`]: values with the decimals of their resolution,
+/// positions in mm, fractions to 1e-6, unknown accuracies empty.
+pub fn gdf_csv(rows: &[GdfRow]) -> String {
+    let mut out = String::with_capacity(rows.len() * 80 + 200);
+    out.push_str(GDF_CSV_HEADER);
+    out.push('\n');
+    for r in rows {
+        let a = r.attribute;
+        let accuracy = r.accuracy.map(crate::significant4).unwrap_or_default();
+        out.push_str(&format!(
+            "{},{},{:.*},{},{:.3},{:.3},{:.6},{:.6},{},{},{}\n",
+            crate::csv_field(&r.road_element_id),
+            a.code,
+            a.decimals(),
+            r.value,
+            crate::csv_field(&a.unit),
+            r.pos_from_m,
+            r.pos_to_m,
+            r.rel_from,
+            r.rel_to,
+            a.direction.as_str(),
+            crate::csv_field(&r.source_drive),
+            accuracy
+        ));
+    }
+    out
+}

@@ -1,0 +1,70 @@
+//! # trasse-export-gpkg: GeoPackage 1.3 for QGIS
+//!
+//! Writes one drive's recovered alignment as an OGC GeoPackage (contract:
+//! `shared/spec/outputs.md`, "GeoPackage"), readable by GDAL and QGIS and clean under
+//! GDAL's `validate_gpkg.py`:
+//!
+//! | table | geometry | one row per |
+//! |---|---|---|
+//! | `alignment_elements` | LineString, ≤ 1 cm chord error | horizontal element |
+//! | `tangent_points` | Point | element boundary |
+//! | `trajectory` | Point | epoch, decimated to 1 m |
+//! | `vertical_elements` | LineString (plan trace) | grade or vertical curve |
+//! | `curvature` | — (attributes) | curvature sample |
+//! | `drives` | — | drive |
+//! | `gdf_attributes`, `adas_profile` | — | GDF-style attribute / ADAS shape point (from `trasse-export-gdf`) |
+//! | `layer_styles` | — | QGIS default style of each layer |
+//!
+//! Units: coordinates, stations, lengths and radii in m; curvature (`k_*`, `curvature_*`)
+//! in 1/m, positive for a left turn; `heading` in degrees clockwise from *grid* north;
+//! grades in percent; `time` in GPS seconds of week.
+//!
+//! Every table has a `drive_id` column. Writing into an existing GeoPackage *upserts*:
+//! the drive's rows in every table are replaced in one SQLite transaction, other drives'
+//! rows stay. A new file is written to a temporary name and renamed. Every geometry
+//! column has the standard R-tree index (`rtree_<table>_geom`, `gpkg_extensions`).
+//! Layers are in the drive's CRS (`gpkg_spatial_ref_sys` filled from its WKT; a local
+//! frame is srs_id −1, and the WGS84 tables `gdf_attributes`/`adas_profile` stay empty).
+//!
+//! Feature `gdal` adds [`export_ogr`]: the same tables through GDAL/OGR to any vector
+//! format (Shapefile, FlatGeobuf, PostGIS `PG:` strings …), without upsert or styles.
+
+mod blob;
+pub mod layers;
+pub mod model;
+#[cfg(feature = "gdal")]
+mod ogr;
+mod sqlite;
+mod station;
+mod styles;
+
+pub use layers::{build_tables, MAX_CHORD_ERROR_M, TABLE_NAMES, TRAJECTORY_SPACING_M};
+#[cfg(feature = "gdal")]
+pub use ogr::export_ogr;
+pub use sqlite::{write_gpkg, Srs, APPLICATION_ID, GEOMETRY_COLUMN, USER_VERSION};
+
+use std::path::Path;
+use trasse_core::registry::{ExportInput, Exporter};
+use trasse_core::Result;
+
+/// Exporter `gpkg`: the GeoPackage described in the crate docs.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct GpkgExporter;
+
+impl Exporter for GpkgExporter {
+    fn name(&self) -> &'static str {
+        "gpkg"
+    }
+    fn description(&self) -> &'static str {
+        "GeoPackage 1.3 for QGIS: layers, R-tree, styles; upserts by drive"
+    }
+    fn extension(&self) -> &'static str {
+        "gpkg"
+    }
+    fn export(&self, input: &ExportInput<'_>, path: &Path) -> Result<()> {
+        write_gpkg(input, path)
+    }
+}
+
+#[cfg(test)]
+mod tests;

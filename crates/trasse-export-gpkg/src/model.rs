@@ -1,0 +1,157 @@
+//! Format-neutral tables: what the GeoPackage writer (rusqlite) and the OGR writer
+//! (feature `gdal`) both write, so the two back ends cannot drift apart.
+
+/// SQL/OGR type of an attribute column.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ColumnType {
+    /// 64-bit integer.
+    Integer,
+    /// Double.
+    Real,
+    /// UTF-8 text.
+    Text,
+}
+
+impl ColumnType {
+    /// The GeoPackage column type.
+    pub fn sql(self) -> &'static str {
+        match self {
+            ColumnType::Integer => "INTEGER",
+            ColumnType::Real => "REAL",
+            ColumnType::Text => "TEXT",
+        }
+    }
+}
+
+/// An attribute column.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Column {
+    /// Column name.
+    pub name: &'static str,
+    /// Column type.
+    pub ty: ColumnType,
+}
+
+/// Geometry type of a layer (2D only).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum GeometryType {
+    /// Points.
+    Point,
+    /// Line strings.
+    LineString,
+}
+
+impl GeometryType {
+    /// The GeoPackage / OGC geometry type name.
+    pub fn name(self) -> &'static str {
+        match self {
+            GeometryType::Point => "POINT",
+            GeometryType::LineString => "LINESTRING",
+        }
+    }
+}
+
+/// A 2D geometry in the layer's CRS (easting, northing).
+#[derive(Debug, Clone, PartialEq)]
+pub enum Geometry {
+    /// One point.
+    Point(f64, f64),
+    /// A polyline of at least two points.
+    LineString(Vec<(f64, f64)>),
+}
+
+impl Geometry {
+    /// `(min_x, min_y, max_x, max_y)`.
+    pub fn envelope(&self) -> (f64, f64, f64, f64) {
+        match self {
+            Geometry::Point(x, y) => (*x, *y, *x, *y),
+            Geometry::LineString(pts) => pts.iter().fold(
+                (f64::INFINITY, f64::INFINITY, f64::NEG_INFINITY, f64::NEG_INFINITY),
+                |(a, b, c, d), &(x, y)| (a.min(x), b.min(y), c.max(x), d.max(y)),
+            ),
+        }
+    }
+}
+
+/// An attribute value.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Value {
+    /// Unknown or not applicable.
+    Null,
+    /// Integer.
+    Integer(i64),
+    /// Finite real.
+    Real(f64),
+    /// Text.
+    Text(String),
+}
+
+impl Value {
+    /// A real, `Null` when not finite (SQLite and most OGR formats cannot hold NaN/inf).
+    pub fn real(x: f64) -> Self {
+        if x.is_finite() {
+            Value::Real(x)
+        } else {
+            Value::Null
+        }
+    }
+    /// An optional real.
+    pub fn opt_real(x: Option<f64>) -> Self {
+        x.map_or(Value::Null, Value::real)
+    }
+    /// Text.
+    pub fn text(s: impl Into<String>) -> Self {
+        Value::Text(s.into())
+    }
+    /// Optional text.
+    pub fn opt_text(s: Option<impl Into<String>>) -> Self {
+        s.map_or(Value::Null, |s| Value::Text(s.into()))
+    }
+}
+
+/// One row: its geometry (for feature tables) and the values in column order.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Row {
+    /// Geometry, for tables with a geometry column.
+    pub geometry: Option<Geometry>,
+    /// Values, one per column.
+    pub values: Vec<Value>,
+}
+
+/// A layer (with geometry) or an attribute table (without).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Table {
+    /// Table name.
+    pub name: &'static str,
+    /// One sentence for `gpkg_contents.description`.
+    pub description: &'static str,
+    /// Geometry type, `None` for an attribute table.
+    pub geometry: Option<GeometryType>,
+    /// The attribute columns; the first is always `drive_id`.
+    pub columns: Vec<Column>,
+    /// The rows of this drive.
+    pub rows: Vec<Row>,
+}
+
+impl Table {
+    /// An empty table with `drive_id` as first column followed by `columns`.
+    pub fn new(
+        name: &'static str,
+        description: &'static str,
+        geometry: Option<GeometryType>,
+        columns: &[(&'static str, ColumnType)],
+    ) -> Self {
+        let mut cols = vec![Column { name: "drive_id", ty: ColumnType::Text }];
+        cols.extend(columns.iter().map(|&(name, ty)| Column { name, ty }));
+        Table { name, description, geometry, columns: cols, rows: Vec::new() }
+    }
+
+    /// Appends a row; `values` excludes the leading `drive_id`.
+    pub fn push(&mut self, drive_id: &str, geometry: Option<Geometry>, values: Vec<Value>) {
+        debug_assert_eq!(values.len() + 1, self.columns.len(), "table {}", self.name);
+        let mut v = Vec::with_capacity(values.len() + 1);
+        v.push(Value::text(drive_id));
+        v.extend(values);
+        self.rows.push(Row { geometry, values: v });
+    }
+}

@@ -1,0 +1,421 @@
+//! Opens written files with rusqlite the way QGIS (through GDAL) needs them.
+
+use super::*;
+use rusqlite::Connection;
+use trasse_core::alignment::ElementSpec;
+use trasse_core::registry::CurvatureSample;
+use trasse_core::{Alignment, Pose, Profile, Pvi, Trajectory, TrajectoryEpoch, TrajectorySource};
+
+const CRS: &str = "EPSG:25832";
+
+fn alignment(name: &str, n0: f64) -> Alignment {
+    let mut a = Alignment::from_chain(
+        name,
+        Pose::new(510_000.0, n0, 0.4),
+        0.0,
+        &[
+            ElementSpec::Line { length_m: 200.0 },
+            ElementSpec::Clothoid {
+                length_m: 60.0,
+                curvature_start_per_m: 0.0,
+                curvature_end_per_m: 1.0 / 400.0,
+            },
+            ElementSpec::Arc { length_m: 150.0, curvature_per_m: 1.0 / 400.0 },
+            ElementSpec::Clothoid {
+                length_m: 60.0,
+                curvature_start_per_m: 1.0 / 400.0,
+                curvature_end_per_m: 0.0,
+            },
+            ElementSpec::Line { length_m: 130.0 },
+        ],
+    )
+    .unwrap();
+    let pvi = |s, z, l| Pvi { station_m: s, elevation_m: z, curve_length_m: l, sigma_elevation_m: None };
+    a.profile = Some(
+        Profile::new(vec![pvi(0.0, 300.0, 0.0), pvi(300.0, 306.0, 120.0), pvi(600.0, 303.0, 0.0)]).unwrap(),
+    );
+    a
+}
+
+/// Epochs every 0.6 m along the alignment, 0.3 m to the left.
+fn trajectory_along(a: &Alignment) -> Trajectory {
+    let epochs = (0..=1000)
+        .map(|i| {
+            let p = a.pose_at(i as f64 * 0.6);
+            let (s, c) = p.heading_rad.sin_cos();
+            TrajectoryEpoch {
+                time_s: 1000.0 + i as f64 * 0.06,
+                easting_m: p.easting_m - 0.3 * c,
+                northing_m: p.northing_m + 0.3 * s,
+                height_m: f64::NAN,
+                heading_rad: p.heading_rad,
+                speed_mps: 10.0,
+                sigma_e_m: 0.03,
+                sigma_n_m: 0.04,
+                source: TrajectorySource::Fused,
+            }
+        })
+        .collect();
+    Trajectory { crs: Some(CRS.into()), gps_week: Some(1520), epochs }
+}
+
+fn curvature_along(a: &Alignment) -> Vec<CurvatureSample> {
+    (0..=600)
+        .map(|i| {
+            let s = i as f64;
+            let (element, _) = a.locate(s);
+            let k = a.curvature_at(s);
+            CurvatureSample { station_m: s, observed_per_m: k + 1e-5, fitted_per_m: k, element }
+        })
+        .collect()
+}
+
+struct Drive {
+    id: &'static str,
+    alignments: Vec<Alignment>,
+    trajectory: Trajectory,
+    curvature: Vec<CurvatureSample>,
+}
+
+impl Drive {
+    fn new(id: &'static str, n0: f64) -> Self {
+        let a = alignment(id, n0);
+        Drive { id, trajectory: trajectory_along(&a), curvature: curvature_along(&a), alignments: vec![a] }
+    }
+    fn input(&self) -> ExportInput<'_> {
+        ExportInput {
+            drive_id: self.id,
+            alignments: &self.alignments,
+            trajectory: Some(&self.trajectory),
+            curvature: &self.curvature,
+            crs: Some(CRS),
+            drive: None,
+        }
+    }
+}
+
+fn count(c: &Connection, sql: &str) -> i64 {
+    c.query_row(sql, [], |r| r.get(0)).unwrap_or_else(|e| panic!("{sql}: {e}"))
+}
+
+fn rows_of(c: &Connection, table: &str, drive: &str) -> i64 {
+    count(c, &format!("SELECT count(*) FROM \"{table}\" WHERE drive_id = '{drive}'"))
+}
+
+fn cell(v: rusqlite::types::ValueRef<'_>) -> String {
+    use rusqlite::types::ValueRef;
+    match v {
+        ValueRef::Null => "NULL".into(),
+        ValueRef::Integer(i) => i.to_string(),
+        ValueRef::Real(x) => format!("{x:?}"),
+        ValueRef::Text(t) => format!("{:?}", String::from_utf8_lossy(t)),
+        ValueRef::Blob(b) => format!("blob{b:?}"),
+    }
+}
+
+/// Every row of every trasse table as text, for before/after comparisons.
+fn dump(path: &std::path::Path) -> Vec<String> {
+    let c = Connection::open(path).unwrap();
+    let mut out = Vec::new();
+    for t in TABLE_NAMES.iter().filter(|t| **t != "layer_styles") {
+        let mut st = c.prepare(&format!("SELECT * FROM \"{t}\" ORDER BY fid")).unwrap();
+        let n = st.column_count();
+        let rows = st
+            .query_map([], |r| Ok((0..n).map(|i| cell(r.get_ref(i).unwrap())).collect::<Vec<_>>().join("|")))
+            .unwrap();
+        out.extend(rows.map(|r| format!("{t}: {}", r.unwrap())));
+    }
+    out
+}
+
+#[test]
+fn layers_geometry_types_srs_and_counts_match_the_model() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("d1.gpkg");
+    let d = Drive::new("d1", 5_400_000.0);
+    GpkgExporter.export(&d.input(), &path).unwrap();
+    let c = Connection::open(&path).unwrap();
+    assert_eq!(count(&c, "PRAGMA application_id"), 0x4750_4B47);
+    assert_eq!(count(&c, "PRAGMA user_version"), 10300);
+
+    let mut st = c.prepare("SELECT table_name, data_type FROM gpkg_contents ORDER BY table_name").unwrap();
+    let contents: Vec<(String, String)> =
+        st.query_map([], |r| Ok((r.get(0)?, r.get(1)?))).unwrap().map(Result::unwrap).collect();
+    let mut expected: Vec<(String, String)> = TABLE_NAMES
+        .iter()
+        .map(|t| {
+            let features =
+                ["alignment_elements", "tangent_points", "trajectory", "vertical_elements"].contains(t);
+            (t.to_string(), if features { "features" } else { "attributes" }.to_string())
+        })
+        .collect();
+    expected.sort();
+    assert_eq!(contents, expected);
+
+    let mut st = c.prepare("SELECT table_name, geometry_type_name, srs_id, z, m FROM gpkg_geometry_columns ORDER BY table_name").unwrap();
+    let geoms: Vec<(String, String, i64, i64, i64)> = st
+        .query_map([], |r| Ok((r.get(0)?, r.get(1)?, r.get(2)?, r.get(3)?, r.get(4)?)))
+        .unwrap()
+        .map(Result::unwrap)
+        .collect();
+    let g = |t: &str, ty: &str| (t.to_string(), ty.to_string(), 25832, 0, 0);
+    assert_eq!(
+        geoms,
+        [
+            g("alignment_elements", "LINESTRING"),
+            g("tangent_points", "POINT"),
+            g("trajectory", "POINT"),
+            g("vertical_elements", "LINESTRING")
+        ]
+    );
+    let (org, code, def): (String, i64, String) = c
+        .query_row(
+            "SELECT organization, organization_coordsys_id, definition FROM gpkg_spatial_ref_sys WHERE srs_id = 25832",
+            [],
+            |r| Ok((r.get(0)?, r.get(1)?, r.get(2)?)),
+        )
+        .unwrap();
+    assert_eq!((org.as_str(), code), ("EPSG", 25832));
+    assert!(def.contains("UTM zone 32N") && def.contains("ETRS"), "{def:.120}");
+
+    let a = &d.alignments[0];
+    let vertical = a.profile.as_ref().unwrap().elements().len() as i64;
+    // Epochs are 0.6 m apart: the 1 m decimation keeps every second one (501 of 1001).
+    for (t, n) in [
+        ("alignment_elements", 5),
+        ("tangent_points", 6),
+        ("trajectory", 501),
+        ("vertical_elements", vertical),
+        ("curvature", 601),
+        ("drives", 1),
+    ] {
+        assert_eq!(rows_of(&c, t, "d1"), n, "{t}");
+    }
+    assert_eq!(vertical, 3);
+    for t in ["alignment_elements", "tangent_points", "trajectory", "vertical_elements"] {
+        assert_eq!(
+            count(&c, &format!("SELECT count(*) FROM rtree_{t}_geom")),
+            rows_of(&c, t, "d1"),
+            "rtree of {t}"
+        );
+        assert_eq!(
+            count(&c, &format!("SELECT count(*) FROM gpkg_extensions WHERE table_name = '{t}' AND extension_name = 'gpkg_rtree_index'")),
+            1
+        );
+    }
+    // The GDF and ADAS tables hold the rows of trasse-export-gdf.
+    assert_eq!(
+        rows_of(&c, "gdf_attributes", "d1"),
+        trasse_export_gdf::gdf_rows(&d.input()).unwrap().len() as i64
+    );
+    assert_eq!(rows_of(&c, "adas_profile", "d1"), 121, "600 m every 5 m");
+    // Extents in gpkg_contents cover the elements.
+    let (min_x, max_y): (f64, f64) = c
+        .query_row(
+            "SELECT min_x, max_y FROM gpkg_contents WHERE table_name = 'alignment_elements'",
+            [],
+            |r| Ok((r.get(0)?, r.get(1)?)),
+        )
+        .unwrap();
+    assert!((min_x - 510_000.0).abs() < 1e-9 && max_y > 5_400_000.0 + 300.0);
+}
+
+#[test]
+fn element_geometry_follows_the_element_and_attributes_are_right() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("d1.gpkg");
+    let d = Drive::new("d1", 5_400_000.0);
+    write_gpkg(&d.input(), &path).unwrap();
+    let c = Connection::open(&path).unwrap();
+    let (blob, kind, radius, a_param, rot, sta_start): (
+        Vec<u8>,
+        String,
+        Option<f64>,
+        Option<f64>,
+        String,
+        f64,
+    ) = c
+        .query_row(
+            "SELECT geom, kind, radius, clothoid_a, rot, sta_start FROM alignment_elements WHERE seq = 3",
+            [],
+            |r| Ok((r.get(0)?, r.get(1)?, r.get(2)?, r.get(3)?, r.get(4)?, r.get(5)?)),
+        )
+        .unwrap();
+    assert_eq!(
+        (kind.as_str(), radius, a_param, rot.as_str(), sta_start),
+        ("arc", Some(400.0), None, "ccw", 260.0)
+    );
+    // R 400, 1 cm: chord span 2R·acos(1 − e/R) = 5.657 m → 150 m needs 27 chords, 28 points.
+    let n = u32::from_le_bytes(blob[45..49].try_into().unwrap());
+    assert_eq!(n, 28);
+    let e = &d.alignments[0].elements[2];
+    let x0 = f64::from_le_bytes(blob[49..57].try_into().unwrap());
+    let y0 = f64::from_le_bytes(blob[57..65].try_into().unwrap());
+    assert!((x0 - e.start.easting_m).abs() < 1e-9 && (y0 - e.start.northing_m).abs() < 1e-9);
+    let a: f64 =
+        c.query_row("SELECT clothoid_a FROM alignment_elements WHERE seq = 2", [], |r| r.get(0)).unwrap();
+    assert!((a - (400.0f64 * 60.0).sqrt()).abs() < 1e-9, "A² = R·L");
+    let kinds: Vec<String> = c
+        .prepare("SELECT kind FROM tangent_points ORDER BY sta")
+        .unwrap()
+        .query_map([], |r| r.get(0))
+        .unwrap()
+        .map(Result::unwrap)
+        .collect();
+    assert_eq!(kinds, ["POB", "TS", "SC", "CS", "ST", "POE"]);
+    // Trajectory epochs 0.3 m left of the alignment: fitted curvature of the alignment at their station.
+    let (sta, fitted, observed): (f64, f64, f64) = c
+        .query_row(
+            "SELECT sta, curvature_fitted, curvature_observed FROM trajectory WHERE abs(sta - 300.0) < 0.01",
+            [],
+            |r| Ok((r.get(0)?, r.get(1)?, r.get(2)?)),
+        )
+        .unwrap();
+    assert!((sta - 300.0).abs() < 1e-6 && fitted == 1.0 / 400.0 && (observed - fitted - 1e-5).abs() < 1e-12);
+    let (files, week): (String, i64) =
+        c.query_row("SELECT source_files, gps_week FROM drives", [], |r| Ok((r.get(0)?, r.get(1)?))).unwrap();
+    assert_eq!((files.as_str(), week), ("[]", 1520));
+}
+
+#[test]
+fn upsert_replaces_one_drive_and_keeps_the_others() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("all.gpkg");
+    let d1 = Drive::new("d1", 5_400_000.0);
+    let d2 = Drive::new("d2", 5_401_000.0);
+    write_gpkg(&d1.input(), &path).unwrap();
+    write_gpkg(&d2.input(), &path).unwrap();
+    let d2_rows =
+        |p: &std::path::Path| dump(p).into_iter().filter(|r| r.contains("\"d2\"")).collect::<Vec<_>>();
+    let before = d2_rows(&path);
+    assert!(before.len() > 1000);
+
+    // Re-run d1 with a shorter alignment (3 elements) and no trajectory.
+    let mut d1b = Drive::new("d1", 5_400_000.0);
+    d1b.alignments[0].elements.truncate(3);
+    d1b.alignments[0].profile = None;
+    d1b.curvature.clear();
+    let input = ExportInput { trajectory: None, ..d1b.input() };
+    write_gpkg(&input, &path).unwrap();
+    let c = Connection::open(&path).unwrap();
+    for (t, d1n, d2n) in [
+        ("alignment_elements", 3, 5),
+        ("tangent_points", 4, 6),
+        ("trajectory", 0, 501),
+        ("vertical_elements", 0, 3),
+        ("curvature", 0, 601),
+        ("drives", 1, 1),
+    ] {
+        assert_eq!((rows_of(&c, t, "d1"), rows_of(&c, t, "d2")), (d1n, d2n), "{t}");
+    }
+    for t in ["alignment_elements", "tangent_points", "trajectory", "vertical_elements"] {
+        let rows = count(&c, &format!("SELECT count(*) FROM \"{t}\""));
+        assert_eq!(count(&c, &format!("SELECT count(*) FROM rtree_{t}_geom")), rows, "rtree of {t}");
+    }
+    assert_eq!(d2_rows(&path), before, "d2 untouched");
+    assert_eq!(count(&c, "SELECT count(*) FROM layer_styles"), 4, "styles not duplicated");
+}
+
+#[test]
+fn a_failed_export_leaves_nothing_behind() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("d1.gpkg");
+    let mut bad = Drive::new("d1", 5_400_000.0);
+    bad.trajectory.epochs[7].easting_m = f64::NAN;
+    let e = write_gpkg(&bad.input(), &path).unwrap_err().to_string();
+    assert!(e.contains("trajectory epoch 8") && e.contains("non-finite"), "{e}");
+    assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 0, "no file, no temporary");
+
+    // Into an existing file: a failure inside the transaction (here a user's trigger that
+    // rejects trajectory rows, after the element rows were already replaced) rolls back.
+    let good = Drive::new("d1", 5_400_000.0);
+    write_gpkg(&good.input(), &path).unwrap();
+    Connection::open(&path)
+        .unwrap()
+        .execute_batch(
+            "CREATE TRIGGER lock BEFORE INSERT ON trajectory BEGIN SELECT RAISE(ABORT, 'locked'); END;",
+        )
+        .unwrap();
+    let before = dump(&path);
+    let mut changed = Drive::new("d1", 5_400_500.0);
+    changed.alignments[0].elements.truncate(2);
+    let e = write_gpkg(&changed.input(), &path).unwrap_err().to_string();
+    assert!(e.contains("locked"), "{e}");
+    assert_eq!(dump(&path), before);
+    assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1, "no journal left");
+
+    // A drive in another CRS is refused, the file unchanged.
+    let other = Drive::new("d3", 5_400_000.0);
+    let input = ExportInput { crs: Some("EPSG:25833"), ..other.input() };
+    let e = write_gpkg(&input, &path).unwrap_err().to_string();
+    assert!(e.contains("srs_id 25832, this drive in 25833"), "{e}");
+    assert_eq!(dump(&path), before);
+}
+
+#[test]
+fn an_existing_non_geopackage_is_not_touched() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("x.gpkg");
+    Connection::open(&path).unwrap().execute_batch("CREATE TABLE t (a); INSERT INTO t VALUES (1);").unwrap();
+    let bytes = std::fs::read(&path).unwrap();
+    let d = Drive::new("d1", 5_400_000.0);
+    let e = write_gpkg(&d.input(), &path).unwrap_err().to_string();
+    assert!(e.contains("not a GeoPackage"), "{e}");
+    assert_eq!(std::fs::read(&path).unwrap(), bytes);
+}
+
+#[test]
+fn local_frame_uses_undefined_cartesian_srs() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("local.gpkg");
+    let a =
+        [Alignment::from_chain("l", Pose::new(0.0, 0.0, 1.0), 0.0, &[ElementSpec::Line { length_m: 50.0 }])
+            .unwrap()];
+    let input = ExportInput {
+        drive_id: "l",
+        alignments: &a,
+        trajectory: None,
+        curvature: &[],
+        crs: None,
+        drive: None,
+    };
+    write_gpkg(&input, &path).unwrap();
+    let c = Connection::open(&path).unwrap();
+    assert_eq!(
+        count(&c, "SELECT srs_id FROM gpkg_geometry_columns WHERE table_name = 'alignment_elements'"),
+        -1
+    );
+    assert_eq!(count(&c, "SELECT count(*) FROM gdf_attributes"), 0);
+    assert_eq!(count(&c, "SELECT count(*) FROM alignment_elements"), 1);
+}
+
+#[test]
+fn styles_are_well_formed_qml_for_each_layer() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("d1.gpkg");
+    write_gpkg(&Drive::new("d1", 5_400_000.0).input(), &path).unwrap();
+    let c = Connection::open(&path).unwrap();
+    let mut st =
+        c.prepare("SELECT f_table_name, styleQML, useAsDefault FROM layer_styles ORDER BY id").unwrap();
+    let styles: Vec<(String, String, i64)> =
+        st.query_map([], |r| Ok((r.get(0)?, r.get(1)?, r.get(2)?))).unwrap().map(Result::unwrap).collect();
+    let tables: Vec<&str> = styles.iter().map(|s| s.0.as_str()).collect();
+    assert_eq!(tables, ["alignment_elements", "tangent_points", "trajectory", "vertical_elements"]);
+    for (t, qml, default) in &styles {
+        assert_eq!(*default, 1);
+        let mut reader = quick_xml::Reader::from_str(qml);
+        let mut elements = 0;
+        loop {
+            match reader.read_event() {
+                Ok(quick_xml::events::Event::Eof) => break,
+                Ok(quick_xml::events::Event::Start(_) | quick_xml::events::Event::Empty(_)) => elements += 1,
+                Ok(_) => {}
+                Err(e) => panic!("{t}: QML not well-formed: {e}"),
+            }
+        }
+        assert!(elements > 5, "{t}");
+    }
+    assert!(
+        styles[0].1.contains("attr=\"kind\"") && styles[0].1.contains("format_number(&quot;radius&quot;, 0)")
+    );
+}

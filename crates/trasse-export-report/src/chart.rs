@@ -1,0 +1,247 @@
+//! One generic x/y chart drawn as an inline SVG string with plotters' SVG backend:
+//! polylines, point markers and vertical guide lines, optionally with equal axis
+//! scales (the map). Every plot of the report is one [`Chart`].
+
+use plotters::coord::types::RangedCoordf64;
+use plotters::prelude::*;
+use trasse_core::{Error, Result};
+
+/// Colour of a series (`RGBColor(r, g, b)`).
+pub use plotters::style::RGBColor as Colour;
+
+/// A polyline; non-finite points break it into pieces.
+#[derive(Debug, Clone)]
+pub struct Line {
+    /// The points, x then y.
+    pub points: Vec<(f64, f64)>,
+    /// Stroke colour.
+    pub colour: Colour,
+    /// Stroke width, px.
+    pub width_px: u32,
+    /// Legend entry (`None`: not in the legend).
+    pub legend: Option<String>,
+}
+
+/// A set of point markers (filled circles).
+#[derive(Debug, Clone)]
+pub struct Markers {
+    /// The points, x then y.
+    pub points: Vec<(f64, f64)>,
+    /// Fill colour.
+    pub colour: Colour,
+    /// Radius, px.
+    pub radius_px: u32,
+    /// Legend entry (`None`: not in the legend).
+    pub legend: Option<String>,
+    /// Drawn after the lines (boundaries, PVIs); else before them (observations, so
+    /// that the fitted line stays visible).
+    pub on_top: bool,
+}
+
+/// Everything one plot shows.
+#[derive(Debug, Clone)]
+pub struct Chart {
+    /// Caption above the plot.
+    pub title: String,
+    /// Axis descriptions.
+    pub x_label: String,
+    /// Axis descriptions.
+    pub y_label: String,
+    /// Size of the SVG, px.
+    pub size_px: (u32, u32),
+    /// One metre per pixel in both directions (maps).
+    pub equal_aspect: bool,
+    /// Polylines, drawn in order.
+    pub lines: Vec<Line>,
+    /// Markers, drawn before or after the lines (see [`Markers::on_top`]).
+    pub markers: Vec<Markers>,
+    /// x positions of vertical guides (element boundaries), drawn first.
+    pub guides_x: Vec<f64>,
+    /// Text shown instead of the plot when there is nothing to draw.
+    pub empty_note: String,
+}
+
+const MARGIN_PX: u32 = 12;
+const X_LABEL_AREA_PX: u32 = 44;
+const Y_LABEL_AREA_PX: u32 = 72;
+const CAPTION_PX: u32 = 30;
+/// Element boundaries: orange, like the boundary dots of the map.
+const GUIDE: RGBColor = RGBColor(250, 175, 100);
+
+fn draw_err<E: std::error::Error + Send + Sync>(e: DrawingAreaErrorKind<E>) -> Error {
+    Error::invalid("report plot", e.to_string())
+}
+
+/// The data range of all finite points, padded; `None` when there is no point.
+fn data_range(chart: &Chart) -> Option<((f64, f64), (f64, f64))> {
+    let pts = chart.lines.iter().flat_map(|l| &l.points).chain(chart.markers.iter().flat_map(|m| &m.points));
+    let mut r: Option<((f64, f64), (f64, f64))> = None;
+    for &(x, y) in pts.filter(|(x, y)| x.is_finite() && y.is_finite()) {
+        r = Some(match r {
+            None => ((x, x), (y, y)),
+            Some(((x0, x1), (y0, y1))) => ((x0.min(x), x1.max(x)), (y0.min(y), y1.max(y))),
+        });
+    }
+    let ((x0, x1), (y0, y1)) = r?;
+    let pad = |a: f64, b: f64| {
+        let span = b - a;
+        // A flat series (a straight's zero curvature) still gets a visible band.
+        let p = if span > 0.0 { 0.04 * span } else { a.abs().max(1.0) * 0.1 };
+        (a - p, b + p)
+    };
+    Some((pad(x0, x1), pad(y0, y1)))
+}
+
+/// Widens the narrower range so that one data unit is the same number of pixels on
+/// both axes of a plot area of `w × h` px.
+fn equalise(x: (f64, f64), y: (f64, f64), w: f64, h: f64) -> ((f64, f64), (f64, f64)) {
+    let (sx, sy) = ((x.1 - x.0) / w, (y.1 - y.0) / h);
+    if sx > sy {
+        let half = 0.5 * sx * h;
+        let c = 0.5 * (y.0 + y.1);
+        (x, (c - half, c + half))
+    } else {
+        let half = 0.5 * sy * w;
+        let c = 0.5 * (x.0 + x.1);
+        ((c - half, c + half), y)
+    }
+}
+
+/// Splits a polyline at non-finite points.
+fn pieces(points: &[(f64, f64)]) -> Vec<Vec<(f64, f64)>> {
+    let mut out = vec![Vec::new()];
+    for &(x, y) in points {
+        if x.is_finite() && y.is_finite() {
+            out.last_mut().expect("never empty").push((x, y));
+        } else if !out.last().expect("never empty").is_empty() {
+            out.push(Vec::new());
+        }
+    }
+    out.retain(|p| !p.is_empty());
+    out
+}
+
+/// The chart as an `<svg>` element.
+pub fn render(chart: &Chart) -> Result<String> {
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, chart.size_px).into_drawing_area();
+        root.fill(&WHITE).map_err(draw_err)?;
+        let Some((mut xr, mut yr)) = data_range(chart) else {
+            let (w, h) = chart.size_px;
+            let style = ("sans-serif", 18).into_font().color(&BLACK).pos(text_anchor_centre());
+            root.draw(&Text::new(
+                format!("{}: {}", chart.title, chart.empty_note),
+                (w as i32 / 2, h as i32 / 2),
+                style,
+            ))
+            .map_err(draw_err)?;
+            root.present().map_err(draw_err)?;
+            drop(root);
+            return Ok(svg);
+        };
+        if chart.equal_aspect {
+            let w = f64::from(chart.size_px.0.saturating_sub(Y_LABEL_AREA_PX + 2 * MARGIN_PX).max(1));
+            let h = f64::from(
+                chart.size_px.1.saturating_sub(X_LABEL_AREA_PX + CAPTION_PX + 2 * MARGIN_PX).max(1),
+            );
+            (xr, yr) = equalise(xr, yr, w, h);
+        }
+        let mut c = ChartBuilder::on(&root)
+            .caption(&chart.title, ("sans-serif", 20))
+            .margin(MARGIN_PX)
+            .x_label_area_size(X_LABEL_AREA_PX)
+            .y_label_area_size(Y_LABEL_AREA_PX)
+            .build_cartesian_2d(xr.0..xr.1, yr.0..yr.1)
+            .map_err(draw_err)?;
+        c.configure_mesh()
+            .x_desc(&chart.x_label)
+            .y_desc(&chart.y_label)
+            .light_line_style(WHITE.mix(0.0))
+            .label_style(("sans-serif", 13))
+            .draw()
+            .map_err(draw_err)?;
+        c.draw_series(
+            chart
+                .guides_x
+                .iter()
+                .map(|&x| PathElement::new(vec![(x, yr.0), (x, yr.1)], GUIDE.stroke_width(1))),
+        )
+        .map_err(draw_err)?;
+        let mut with_legend = false;
+        for m in chart.markers.iter().filter(|m| !m.on_top) {
+            with_legend |= draw_markers(&mut c, m)?;
+        }
+        for line in &chart.lines {
+            let style = line.colour.stroke_width(line.width_px);
+            let mut first = true;
+            for piece in pieces(&line.points) {
+                let series = c.draw_series(LineSeries::new(piece, style)).map_err(draw_err)?;
+                if first {
+                    if let Some(label) = &line.legend {
+                        let colour = line.colour;
+                        series.label(label).legend(move |(x, y)| {
+                            PathElement::new(vec![(x, y), (x + 22, y)], colour.stroke_width(3))
+                        });
+                        with_legend = true;
+                    }
+                }
+                first = false;
+            }
+        }
+        for m in chart.markers.iter().filter(|m| m.on_top) {
+            with_legend |= draw_markers(&mut c, m)?;
+        }
+        if with_legend {
+            c.configure_series_labels()
+                .position(SeriesLabelPosition::UpperRight)
+                .background_style(WHITE.mix(0.85))
+                .border_style(BLACK.mix(0.4))
+                .label_font(("sans-serif", 13))
+                .draw()
+                .map_err(draw_err)?;
+        }
+        root.present().map_err(draw_err)?;
+    }
+    Ok(svg)
+}
+
+type Plot<'a, 'b> = ChartContext<'a, SVGBackend<'b>, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
+
+/// Draws one marker set; whether it has a legend entry.
+fn draw_markers(c: &mut Plot<'_, '_>, m: &Markers) -> Result<bool> {
+    let style = m.colour.filled();
+    let r = m.radius_px;
+    let pts = m.points.iter().copied().filter(|(x, y)| x.is_finite() && y.is_finite());
+    let series = c.draw_series(pts.map(|p| Circle::new(p, r, style))).map_err(draw_err)?;
+    if let Some(label) = &m.legend {
+        let colour = m.colour;
+        series.label(label).legend(move |(x, y)| Circle::new((x + 11, y), 4, colour.filled()));
+        return Ok(true);
+    }
+    Ok(false)
+}
+
+fn text_anchor_centre() -> plotters::style::text_anchor::Pos {
+    use plotters::style::text_anchor::{HPos, Pos, VPos};
+    Pos::new(HPos::Center, VPos::Center)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn equal_aspect_gives_same_scale_on_both_axes() {
+        let ((x0, x1), (y0, y1)) = equalise((0.0, 100.0), (0.0, 10.0), 200.0, 100.0);
+        assert!(((x1 - x0) / 200.0 - (y1 - y0) / 100.0).abs() < 1e-12);
+        assert_eq!((x0, x1), (0.0, 100.0));
+        assert!((y0 + 20.0).abs() < 1e-12 && (y1 - 30.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn polylines_break_at_gaps() {
+        let p = pieces(&[(0.0, 1.0), (1.0, f64::NAN), (2.0, 2.0), (3.0, 3.0), (f64::NAN, 0.0)]);
+        assert_eq!(p, vec![vec![(0.0, 1.0)], vec![(2.0, 2.0), (3.0, 3.0)]]);
+    }
+}

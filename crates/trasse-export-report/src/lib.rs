@@ -1,0 +1,219 @@
+//! # trasse-export-report: the drive report as one self-contained HTML file
+//!
+//! Exporter `report` (`ID.report.html`, contract `shared/spec/outputs.md`): one page
+//! with inline SVG plots and tables, no scripts, no network, no external files:
+//!
+//! - a summary (drive, CRS, length, element counts, trajectory, software);
+//! - the **map**: trajectory in grey, elements coloured by kind (line blue, arc red,
+//!   clothoid green), element boundaries as dots, equal scales in grid metres;
+//! - per alignment: the **curvature diagram** (observed κ from the recovery, fitted κ
+//!   of the elements — exactly linear along each element, thesis §2.2.1 table 2.3 —
+//!   and the element boundaries), the **heading** and **height** profiles against
+//!   station (trajectory epochs placed on the alignment by their foot points, see
+//!   [`place`]), the **element table** with the σ's, residual RMS and design check of
+//!   [`trasse_core::alignment::ElementQuality`], and the PVI table of the profile;
+//! - the **sensor summary** and **accuracy against the reference** (SBET) when the
+//!   caller put them into [`DriveMetadata`]; provenance (files with SHA-256, settings)
+//!   and notes.
+//!
+//! Plots are drawn with `plotters`' SVG backend; the page is well-formed XML (every
+//! element closed) so that it can be checked with an XML parser. Curvature samples of
+//! [`ExportInput::curvature`] belong to the first alignment (recovery yields one per drive).
+
+pub mod chart;
+pub mod html;
+pub mod place;
+pub mod plots;
+pub mod sample;
+
+use html::{esc, num};
+use std::fmt::Write as _;
+use std::path::Path;
+use trasse_core::atomic::write_bytes_atomically;
+use trasse_core::registry::{DriveMetadata, ExportInput, Exporter};
+use trasse_core::{ElementKind, Result};
+
+/// Most trajectory epochs placed on an alignment for the heading and height profiles.
+pub const MAX_PLACED_EPOCHS: usize = 4000;
+
+/// Exporter `report`: the HTML drive report described in the crate docs.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct ReportExporter;
+
+impl Exporter for ReportExporter {
+    fn name(&self) -> &'static str {
+        "report"
+    }
+    fn description(&self) -> &'static str {
+        "self-contained HTML drive report: map, curvature diagram, profiles, element table, accuracy"
+    }
+    fn extension(&self) -> &'static str {
+        "report.html"
+    }
+    fn export(&self, input: &ExportInput<'_>, path: &Path) -> Result<()> {
+        write_report(input, path)
+    }
+}
+
+/// Writes the report to `path` atomically.
+pub fn write_report(input: &ExportInput<'_>, path: &Path) -> Result<()> {
+    let page = render(input)?;
+    write_bytes_atomically(path, page.as_bytes())
+}
+
+fn section(o: &mut String, id: &str, title: &str) {
+    let _ = write!(o, "<section id=\"{}\">\n<h2>{}</h2>\n", esc(id), esc(title));
+}
+
+fn figure(o: &mut String, kind: &str, svg: &str) {
+    let _ = write!(o, "<figure class=\"plot\" data-plot=\"{kind}\">\n{svg}</figure>\n");
+}
+
+fn overview(input: &ExportInput<'_>, meta: &DriveMetadata) -> Vec<(&'static str, String)> {
+    let als = input.alignments;
+    let count = |k: ElementKind| als.iter().flat_map(|a| &a.elements).filter(|e| e.kind == k).count();
+    let mut rows = vec![
+        ("drive", input.drive_id.to_string()),
+        ("CRS", input.crs_name().unwrap_or("local frame (no CRS)").to_string()),
+        ("alignments", als.iter().map(|a| a.name.as_str()).collect::<Vec<_>>().join(", ")),
+        ("length, m", num(Some(als.iter().map(|a| a.length_m()).sum()), 2)),
+        (
+            "elements",
+            format!(
+                "{} ({} lines, {} arcs, {} clothoids)",
+                als.iter().map(|a| a.elements.len()).sum::<usize>(),
+                count(ElementKind::Line),
+                count(ElementKind::Arc),
+                count(ElementKind::Clothoid)
+            ),
+        ),
+    ];
+    if let Some(t) = input.trajectory {
+        let mut sources: Vec<&str> = t.epochs.iter().map(|e| e.source.as_str()).collect();
+        sources.dedup();
+        sources.sort_unstable();
+        sources.dedup();
+        rows.push(("trajectory", format!("{} epochs ({})", t.epochs.len(), sources.join(", "))));
+    }
+    let epochs = input.trajectory.map(|t| t.epochs.as_slice()).unwrap_or_default();
+    let start = meta.start_time_s.or_else(|| epochs.first().map(|e| e.time_s));
+    let end = meta.end_time_s.or_else(|| epochs.last().map(|e| e.time_s));
+    let week = meta.gps_week.or_else(|| input.trajectory.and_then(|t| t.gps_week));
+    if start.is_some_and(f64::is_finite) {
+        let span = format!(
+            "{} – {} s of GPS week {} ({} s)",
+            num(start, 1),
+            num(end, 1),
+            week.map_or("?".into(), |w| w.to_string()),
+            num(end.zip(start).map(|(e, s)| e - s), 1)
+        );
+        rows.push(("time", span));
+    }
+    let software =
+        meta.software_version.clone().unwrap_or_else(|| format!("trasse {}", env!("CARGO_PKG_VERSION")));
+    rows.push(("software", software));
+    rows
+}
+
+/// The whole report page.
+pub fn render(input: &ExportInput<'_>) -> Result<String> {
+    let meta = input.drive.cloned().unwrap_or_default();
+    let mut o = String::with_capacity(1 << 20);
+    let title = format!("trasse drive report: {}", input.drive_id);
+    let _ = write!(
+        o,
+        "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\"/>\n\
+         <meta name=\"viewport\" content=\"width=device-width, initial-scale=1\"/>\n\
+         <title>{}</title>\n<style>{}</style>\n</head>\n<body>\n<h1>{}</h1>\n",
+        esc(&title),
+        html::CSS,
+        esc(&title)
+    );
+    o.push_str(&html::key_values("summary", &overview(input, &meta)));
+    let legend: String = [ElementKind::Line, ElementKind::Arc, ElementKind::Clothoid]
+        .iter()
+        .map(|k| {
+            format!(
+                "<span class=\"swatch\" style=\"background:{}\"></span>{} ",
+                plots::kind_css(*k),
+                k.as_str()
+            )
+        })
+        .collect();
+    let _ = writeln!(o, "<p class=\"note\">Element colours: {legend}</p>");
+
+    section(&mut o, "map", "Map");
+    figure(&mut o, "map", &plots::map(input.alignments, input.trajectory)?);
+    o.push_str("</section>\n");
+
+    for (i, a) in input.alignments.iter().enumerate() {
+        section(&mut o, &format!("alignment-{}", i + 1), &format!("Alignment {}", a.name));
+        let samples = if i == 0 { input.curvature } else { &[] };
+        let placed =
+            input.trajectory.map(|t| place::place_epochs(a, t, MAX_PLACED_EPOCHS)).unwrap_or_default();
+        o.push_str("<h3>Curvature diagram</h3>\n");
+        figure(&mut o, "curvature", &plots::curvature(a, samples)?);
+        o.push_str("<h3>Heading profile</h3>\n");
+        figure(&mut o, "heading", &plots::heading(a, input.trajectory, &placed)?);
+        o.push_str("<h3>Height profile</h3>\n");
+        figure(&mut o, "height", &plots::height(a, input.trajectory, &placed)?);
+        if !placed.is_empty() {
+            let rms =
+                (placed.iter().map(|p| p.offset_m * p.offset_m).sum::<f64>() / placed.len() as f64).sqrt();
+            let max = placed.iter().map(|p| p.offset_m.abs()).fold(0.0, f64::max);
+            let _ = writeln!(
+                o,
+                "<p class=\"note\">Lateral offset of the trajectory from the alignment over {} epochs: \
+                 RMS {} m, max {} m.</p>",
+                placed.len(),
+                num(Some(rms), 3),
+                num(Some(max), 3)
+            );
+        }
+        o.push_str("<h3>Elements</h3>\n");
+        o.push_str(&html::element_table(a));
+        if let Some(t) = html::pvi_table(a) {
+            o.push_str("<h3>Vertical profile</h3>\n");
+            o.push_str(&t);
+        }
+        o.push_str("</section>\n");
+    }
+
+    section(&mut o, "sensors", "Sensors");
+    if meta.sensor_summary.is_empty() {
+        o.push_str("<p class=\"note\">No sensor summary for this drive.</p>\n");
+    } else {
+        o.push_str(&html::summary_table(&meta.sensor_summary, "sensors"));
+    }
+    o.push_str("</section>\n");
+
+    section(&mut o, "accuracy", "Accuracy against the reference");
+    if meta.accuracy.is_empty() {
+        o.push_str(
+            "<p class=\"note\">No reference trajectory (SBET) in this drive: no accuracy figures.</p>\n",
+        );
+    } else {
+        o.push_str(&html::accuracy_table(&meta.accuracy));
+    }
+    o.push_str("</section>\n");
+
+    if !meta.notes.is_empty() {
+        section(&mut o, "notes", "Notes");
+        o.push_str("<ul>\n");
+        for n in &meta.notes {
+            let _ = writeln!(o, "<li>{}</li>", esc(n));
+        }
+        o.push_str("</ul>\n</section>\n");
+    }
+    let prov = html::provenance(&meta);
+    if !prov.is_empty() {
+        section(&mut o, "provenance", "Provenance");
+        o.push_str(&prov);
+        o.push_str("</section>\n");
+    }
+    o.push_str("</body>\n</html>\n");
+    Ok(o)
+}
+
+#[cfg(test)]
+mod tests;

@@ -1,0 +1,191 @@
+use super::*;
+use crate::sample::sample_drive;
+use quick_xml::events::Event;
+use trasse_core::alignment::ElementSpec;
+use trasse_core::{Alignment, Pose};
+
+/// Parses the page as XML, checking that every end tag closes the open element, and
+/// returns the element names in document order with their `class` and `data-plot` attributes.
+fn parse(page: &str) -> Vec<(String, String, String)> {
+    let mut reader = quick_xml::Reader::from_str(page);
+    let mut stack: Vec<String> = Vec::new();
+    let mut out = Vec::new();
+    loop {
+        match reader.read_event() {
+            Ok(Event::Eof) => break,
+            Ok(ev @ (Event::Start(_) | Event::Empty(_))) => {
+                let (e, open) = match &ev {
+                    Event::Start(e) => (e, true),
+                    Event::Empty(e) => (e, false),
+                    _ => unreachable!(),
+                };
+                let name = e.name().as_ref().to_string();
+                let mut class = String::new();
+                let mut plot = String::new();
+                for a in e.attributes() {
+                    let a = a.expect("well-formed attribute");
+                    let v = a.value.to_string();
+                    match a.key.as_ref() {
+                        "class" => class = v,
+                        "data-plot" => plot = v,
+                        _ => {}
+                    }
+                }
+                out.push((name.clone(), class, plot));
+                if open {
+                    stack.push(name);
+                }
+            }
+            Ok(Event::End(e)) => {
+                let name = e.name().as_ref().to_string();
+                assert_eq!(stack.pop().as_deref(), Some(name.as_str()), "unbalanced </{name}>");
+            }
+            Ok(_) => {}
+            Err(e) => panic!("not well-formed at byte {}: {e}", reader.buffer_position()),
+        }
+    }
+    assert!(stack.is_empty(), "unclosed elements {stack:?}");
+    out
+}
+
+/// The text of every cell of the rows whose class starts with `row_class`.
+fn rows(page: &str, row_class: &str) -> Vec<Vec<String>> {
+    let mut reader = quick_xml::Reader::from_str(page);
+    let mut out: Vec<Vec<String>> = Vec::new();
+    let (mut in_row, mut in_cell) = (false, 0usize);
+    loop {
+        match reader.read_event().unwrap() {
+            Event::Eof => break,
+            Event::Start(e) => match e.name().as_ref() {
+                "tr" => {
+                    in_row = e
+                        .attributes()
+                        .flatten()
+                        .any(|a| a.key.as_ref() == "class" && a.value.starts_with(row_class));
+                    if in_row {
+                        out.push(Vec::new());
+                    }
+                }
+                "td" if in_row => {
+                    in_cell += 1;
+                    out.last_mut().unwrap().push(String::new());
+                }
+                _ => {}
+            },
+            Event::End(e) if e.name().as_ref() == "td" && in_row => in_cell -= 1,
+            Event::End(e) if e.name().as_ref() == "tr" => in_row = false,
+            Event::Text(t) if in_cell > 0 => out.last_mut().unwrap().last_mut().unwrap().push_str(t.as_ref()),
+            _ => {}
+        }
+    }
+    out
+}
+
+#[test]
+fn sample_report_is_well_formed_with_one_svg_per_plot() {
+    let d = sample_drive();
+    let page = render(&d.input()).unwrap();
+    let elements = parse(&page);
+    let figures: Vec<&str> = elements.iter().filter(|e| e.0 == "figure").map(|e| e.2.as_str()).collect();
+    assert_eq!(figures, ["map", "curvature", "heading", "height"]);
+    // Exactly one <svg> per figure: count them between figure starts.
+    let svgs = elements.iter().filter(|e| e.0 == "svg").count();
+    assert_eq!(svgs, figures.len());
+    for part in page.split("<figure").skip(1) {
+        let body = &part[..part.find("</figure>").unwrap()];
+        assert_eq!(body.matches("<svg").count(), 1, "one svg in each figure");
+        assert!(body.contains("<polyline") || body.contains("<circle"), "the plot draws data");
+    }
+    // Self-contained: no scripts, no external resources (the only URL is the SVG namespace).
+    assert!(!page.contains("<script") && !page.contains(" src=") && !page.contains(" href="));
+    let urls = page.matches("http").count();
+    assert_eq!(urls, page.matches("http://www.w3.org/2000/svg").count());
+    // Sections of the contract.
+    for id in ["map", "alignment-1", "sensors", "accuracy", "provenance", "notes"] {
+        assert!(page.contains(&format!("<section id=\"{id}\">")), "section {id}");
+    }
+    assert!(page.contains("horizontal position RMS") && page.contains("MOTION1.BIN"));
+}
+
+#[test]
+fn element_table_has_one_row_per_element_with_its_radius() {
+    let d = sample_drive();
+    let page = render(&d.input()).unwrap();
+    let table = rows(&page, "element");
+    let a = &d.alignments[0];
+    assert_eq!(table.len(), a.elements.len());
+    let expected = [
+        ("line", "∞"),
+        ("clothoid", "∞ → 600.00"),
+        ("arc", "600.00"),
+        ("clothoid", "600.00 → ∞"),
+        ("line", "∞"),
+        ("clothoid", "∞ → 350.00"),
+        ("arc", "350.00"),
+        ("clothoid", "350.00 → ∞"),
+        ("line", "∞"),
+    ];
+    for (i, (row, (kind, radius))) in table.iter().zip(expected).enumerate() {
+        assert_eq!(row[0], (i + 1).to_string());
+        assert_eq!(row[1], kind, "row {row:?}");
+        assert_eq!(row[6], radius, "row {row:?}");
+    }
+    // Stations run on, turn senses and the clothoid parameter √(R·L) = √(600·100).
+    assert_eq!(table[2][3], "520.00");
+    assert_eq!(table[2][2], "left");
+    assert_eq!(table[6][2], "right");
+    assert_eq!(table[1][7], format!("{:.1}", (600.0f64 * 100.0).sqrt()));
+    assert!(table[6][13].contains("below the minimum") && table[0][13] == "ok");
+    assert!(page.contains("<span class=\"fail\">"));
+}
+
+#[test]
+fn bare_alignment_without_trajectory_or_profile_renders_notes() {
+    let a = Alignment::from_chain(
+        "bare <&>",
+        Pose::new(0.0, 0.0, 1.0),
+        -50.0,
+        &[ElementSpec::Line { length_m: 80.0 }, ElementSpec::Arc { length_m: 40.0, curvature_per_m: -0.01 }],
+    )
+    .unwrap();
+    let input = ExportInput {
+        drive_id: "d&1",
+        alignments: std::slice::from_ref(&a),
+        trajectory: None,
+        curvature: &[],
+        crs: None,
+        drive: None,
+    };
+    let page = render(&input).unwrap();
+    let elements = parse(&page);
+    assert_eq!(elements.iter().filter(|e| e.0 == "svg").count(), 4);
+    assert!(page.contains("no heights in this drive"));
+    assert!(page.contains("No reference trajectory (SBET)"));
+    assert!(page.contains("Alignment bare &lt;&amp;&gt;") && page.contains("d&amp;1"));
+    assert!(page.contains("local frame (no CRS)"));
+    let table = rows(&page, "element");
+    assert_eq!(table.len(), 2);
+    assert_eq!(
+        (table[0][3].as_str(), table[1][4].as_str(), table[1][6].as_str()),
+        ("-50.00", "70.00", "100.00")
+    );
+}
+
+#[test]
+fn export_is_atomic_and_replaces_an_earlier_report() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("sample.report.html");
+    std::fs::write(&path, "old").unwrap();
+    let d = sample_drive();
+    ReportExporter.export(&d.input(), &path).unwrap();
+    let page = std::fs::read_to_string(&path).unwrap();
+    assert!(page.starts_with("<!DOCTYPE html>") && page.ends_with("</html>\n"));
+    let names: Vec<_> = std::fs::read_dir(dir.path()).unwrap().map(|e| e.unwrap().file_name()).collect();
+    assert_eq!(names.len(), 1, "no temporary file left: {names:?}");
+    // A target that cannot be replaced (a directory) fails and leaves nothing behind.
+    let blocked = dir.path().join("blocked.report.html");
+    std::fs::create_dir(&blocked).unwrap();
+    assert!(ReportExporter.export(&d.input(), &blocked).is_err());
+    assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 2);
+    assert_eq!(std::fs::read_to_string(&path).unwrap(), page);
+}

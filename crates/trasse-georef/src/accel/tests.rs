@@ -1,0 +1,130 @@
+//! The thesis's own test of the filter (§6.3.2, eq. 6.55–6.60): a speed profile
+//! `v = 9.4248 − 300·ω·cos(ωt)`, ω = 2π/200, that falls to zero every 200 s (so the
+//! wheels stop counting around those moments), an accelerometer with bias 0.02 m/s²
+//! and scale error 3.5 %, and ABS pulses quantised at 0.0367 m.
+
+use super::*;
+use crate::resample::integral_at;
+use rand::SeedableRng;
+use rand_distr::{Distribution, Normal};
+
+const W: f64 = std::f64::consts::TAU / 200.0;
+const SF: f64 = 0.0367;
+
+fn true_d(t: f64) -> f64 {
+    9.4248 * t - 300.0 * (W * t).sin()
+}
+fn true_v(t: f64) -> f64 {
+    9.4248 - 300.0 * W * (W * t).cos()
+}
+fn true_a(t: f64) -> f64 {
+    300.0 * W * W * (W * t).sin()
+}
+
+struct Sim {
+    epochs: Vec<f64>,
+    abs_d: Vec<f64>,
+    live: Vec<bool>,
+    fx: Vec<f64>,
+}
+
+fn simulate(seconds: f64, threshold: f64, accel_noise: f64, seed: u64) -> Sim {
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+    let noise = Normal::new(0.0, accel_noise).unwrap();
+    let imu_t: Vec<f64> = (0..=(seconds * 100.0) as usize).map(|i| i as f64 * 0.01).collect();
+    let imu_a: Vec<f64> = imu_t.iter().map(|&t| 1.035 * true_a(t) + 0.02 + noise.sample(&mut rng)).collect();
+    let epochs: Vec<f64> = (0..=(seconds * 10.0) as usize).map(|i| i as f64 * 0.1).collect();
+    let cum = integral_at(&imu_t, &imu_a, &epochs);
+    let fx = cum.windows(2).map(|w| w[1] - w[0]).collect();
+    // Wheels count only above the threshold: integrate the counted distance finely.
+    let mut counted = 0.0;
+    let mut pulses_prev = 0.0;
+    let mut abs_d = Vec::new();
+    let mut live = Vec::new();
+    for w in epochs.windows(2) {
+        let sub = 50;
+        for j in 0..sub {
+            let t = w[0] + (j as f64 + 0.5) * (w[1] - w[0]) / sub as f64;
+            let v = true_v(t);
+            if v > threshold {
+                counted += v * (w[1] - w[0]) / sub as f64;
+            }
+        }
+        let pulses = (counted / SF).floor();
+        abs_d.push((pulses - pulses_prev) * SF);
+        live.push(pulses > pulses_prev);
+        pulses_prev = pulses;
+    }
+    Sim { epochs, abs_d, live, fx }
+}
+
+#[test]
+fn thesis_simulation_recovers_bias_scale_and_bridges_gaps() {
+    let sim = simulate(600.0, 0.367, 0.025, 7);
+    let pitch = vec![0.0; sim.epochs.len()];
+    let inp = AccelInputs {
+        epochs_s: &sim.epochs,
+        abs_distance_m: &sim.abs_d,
+        abs_live: &sim.live,
+        fx_dv_mps: &sim.fx,
+        pitch_rad: &pitch,
+    };
+    let tuning = AccelTuning { still_below_mps: None, ..AccelTuning::from_specs(0.367) };
+    let out = abs_accel_filter(&inp, &tuning);
+    let n = sim.epochs.len();
+    let b = out.bias_mps2[n / 2];
+    let s = out.scale_error[n / 2];
+    eprintln!("bias {b} scale {s}; gaps {:?}", out.gaps);
+    assert!((b - 0.02).abs() < 0.002, "bias {b}");
+    assert!((s - 0.035).abs() < 0.01, "scale {s}");
+    // Gaps around t = 200 s and 400 s (and the start and end): bridged distance vs truth.
+    let inner: Vec<_> = out.gaps.iter().filter(|g| g.start_s > 1.0 && g.end_s < 599.0).collect();
+    assert_eq!(inner.len(), 2, "{:?}", out.gaps);
+    for g in inner {
+        let truth = true_d(g.end_s) - true_d(g.start_s);
+        let err = g.bridged_distance_m - truth;
+        eprintln!(
+            "gap {:.1}–{:.1} s: bridged {:.3} m, truth {truth:.3} m, σ {:.3}",
+            g.start_s, g.end_s, g.bridged_distance_m, g.bridged_sigma_m
+        );
+        assert!(err.abs() < 0.15, "gap {g:?}: truth {truth}");
+        assert!(
+            err.abs() < 4.0 * g.bridged_sigma_m + 0.02,
+            "σ {} too optimistic for error {err}",
+            g.bridged_sigma_m
+        );
+    }
+    // Distance increments against the truth while the wheels count.
+    let mut se = 0.0;
+    let mut cnt = 0.0;
+    let inc = out.increments_m();
+    #[allow(clippy::needless_range_loop)]
+    for i in 0..n - 1 {
+        if sim.live[i] {
+            let e = inc[i] - (true_d(sim.epochs[i + 1]) - true_d(sim.epochs[i]));
+            se += e * e;
+            cnt += 1.0;
+        }
+    }
+    let rms = (se / cnt).sqrt();
+    eprintln!("increment RMS {rms}");
+    assert!(rms < 0.01, "increment RMS {rms}");
+}
+
+#[test]
+fn thesis_tuning_runs_and_follows_the_wheels() {
+    let sim = simulate(300.0, 0.367, 0.025, 9);
+    let pitch = vec![0.0; sim.epochs.len()];
+    let inp = AccelInputs {
+        epochs_s: &sim.epochs,
+        abs_distance_m: &sim.abs_d,
+        abs_live: &sim.live,
+        fx_dv_mps: &sim.fx,
+        pitch_rad: &pitch,
+    };
+    let out = abs_accel_filter(&inp, &AccelTuning::thesis(0.367));
+    let k = 1500; // t = 150 s, far from the gaps
+    let err = out.distance_m[k] - out.distance_m[1000] - (true_d(150.0) - true_d(100.0));
+    assert!(err.abs() < 0.1, "{err}");
+    assert!((out.speed_mps[k] - true_v(150.0)).abs() < 0.1);
+}

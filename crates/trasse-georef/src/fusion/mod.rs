@@ -1,0 +1,372 @@
+//! GNSS fusion (beyond the thesis, pipeline.md §2): an error-state Kalman filter over
+//! `[E, N, ψ, b_g, s, g_E, g_N]` — grid position, true heading, residual gyro bias,
+//! odometer scale error and the slowly wandering GNSS error — driven by dead reckoning
+//! (eq. 3.10–3.11 with the midpoint heading, ground distances reduced to the horizontal
+//! and to the grid through the scale factor and the convergence), updated by NMEA fixes
+//! weighted by HDOP and fix quality, innovation-gated, then smoothed by a
+//! Rauch–Tung–Striebel backward pass. The error state is folded into the nominal after
+//! every update, so the linearisation point is always the best estimate (an EKF on the
+//! total state); the smoother runs on the stored linearisations.
+//!
+//! Without GNSS updates the same propagation is plain dead reckoning with its growing σ.
+
+pub mod align;
+pub mod height;
+
+use crate::gnss::{GnssMeasurement, GnssTuning};
+use crate::grid::GridModel;
+use crate::kalman::{rts, update, Step};
+use nalgebra::{SMatrix, SVector};
+use serde::Serialize;
+use trasse_core::Result;
+
+type V7 = SVector<f64, 7>;
+type M7 = SMatrix<f64, 7, 7>;
+
+const E: usize = 0;
+const N: usize = 1;
+const PSI: usize = 2;
+const BIAS: usize = 3;
+const SCALE: usize = 4;
+const GE: usize = 5;
+const GN: usize = 6;
+
+/// Noise of the dead-reckoning sensors, from their specifications.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct DrNoise {
+    /// Gyro angle random walk, deg/√s (MotionPak: rate noise 0.01 °/s/√Hz, thesis table 6.1).
+    pub gyro_arw_deg_rts: f64,
+    /// Gyro bias random walk, deg/s/√s (thesis: bias drift ≈ 0.02 °/s over a 20-minute drive).
+    pub gyro_bias_rw_deg_s_rts: f64,
+    /// σ of the gyro bias left after the stationary estimate, deg/s.
+    pub gyro_bias_sigma_deg_s: f64,
+    /// σ of the gyro bias when the drive has no stationary period to estimate it, deg/s
+    /// (a MEMS gyro's turn-on bias; the fusion then estimates it from GNSS).
+    pub gyro_bias_unknown_sigma_deg_s: f64,
+    /// σ of the odometer scale error at the start (nominal scale factors ±0.3 %).
+    pub odometer_scale_sigma: f64,
+    /// Odometer scale random walk, 1/√s (tyre warm-up, pressure).
+    pub odometer_scale_rw_rts: f64,
+    /// σ of one distance increment (pulse quantisation of the rear-axle mean), m.
+    pub distance_sigma_m: f64,
+    /// Position random walk (lateral slip, lever arms, unmodelled motion), m/√s.
+    pub position_rw_m_rts: f64,
+}
+
+impl Default for DrNoise {
+    fn default() -> Self {
+        DrNoise {
+            gyro_arw_deg_rts: 0.01,
+            gyro_bias_rw_deg_s_rts: 0.02 / 1200f64.sqrt(),
+            gyro_bias_sigma_deg_s: 0.005,
+            gyro_bias_unknown_sigma_deg_s: 0.5,
+            odometer_scale_sigma: 0.004,
+            odometer_scale_rw_rts: 1e-6,
+            distance_sigma_m: 0.011,
+            position_rw_m_rts: 0.005,
+        }
+    }
+}
+
+/// Dead-reckoning inputs, per interval `i` between epochs `i` and `i+1`.
+#[derive(Debug, Clone, Copy)]
+pub struct DrInputs<'a> {
+    /// Common epochs, GPS s.
+    pub epochs_s: &'a [f64],
+    /// Horizontal ground distance per interval, m.
+    pub ground_m: &'a [f64],
+    /// Gyro azimuth change per interval (bias from the stationary periods removed), rad.
+    pub dpsi_rad: &'a [f64],
+    /// Whether the van stood still in the interval (no heading change possible).
+    pub still: &'a [bool],
+    /// Ellipsoidal height for the grid reduction, m.
+    pub height_m: f64,
+}
+
+/// Initial state of the filter.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct InitialState {
+    /// Easting, m.
+    pub easting_m: f64,
+    /// Northing, m.
+    pub northing_m: f64,
+    /// True heading, rad.
+    pub true_heading_rad: f64,
+    /// σ of the position per axis, m.
+    pub position_sigma_m: f64,
+    /// σ of the heading, rad.
+    pub heading_sigma_rad: f64,
+}
+
+/// A GNSS outage: no accepted fix between two epochs.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Outage {
+    /// Time of the last accepted fix before, GPS s.
+    pub start_s: f64,
+    /// Time of the first accepted fix after, GPS s.
+    pub end_s: f64,
+    /// Largest horizontal σ of the smoothed solution inside, m.
+    pub max_sigma_m: f64,
+}
+
+/// What the filter did with the fixes.
+#[derive(Debug, Clone, Default, PartialEq, Serialize)]
+pub struct FusionReport {
+    /// Fixes used as updates.
+    pub fixes_used: usize,
+    /// Fixes rejected by the innovation gate.
+    pub fixes_rejected: usize,
+    /// Fixes accepted only after `max_consecutive_rejects` rejections, σ inflated.
+    pub fixes_forced: usize,
+    /// Fixes outside the dead-reckoning time span.
+    pub fixes_outside: usize,
+    /// Times of the rejected fixes, GPS s (first 100).
+    pub rejected_times_s: Vec<f64>,
+    /// Gaps of more than 5 s between accepted fixes.
+    pub outages: Vec<Outage>,
+    /// Smoothed residual gyro bias at the end, deg/s.
+    pub final_gyro_bias_deg_s: f64,
+    /// Smoothed odometer scale error (mean over the drive).
+    pub mean_odometer_scale_error: f64,
+}
+
+/// Smoothed (or dead-reckoned) state per epoch.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FusionOutput {
+    /// Grid easting, m.
+    pub easting_m: Vec<f64>,
+    /// Grid northing, m.
+    pub northing_m: Vec<f64>,
+    /// Grid heading (true − convergence), rad, not normalised.
+    pub grid_heading_rad: Vec<f64>,
+    /// σ of the easting, m.
+    pub sigma_e_m: Vec<f64>,
+    /// σ of the northing, m.
+    pub sigma_n_m: Vec<f64>,
+    /// σ of the heading, rad.
+    pub sigma_heading_rad: Vec<f64>,
+    /// Residual gyro bias, rad/s.
+    pub gyro_bias_rad_s: Vec<f64>,
+    /// Odometer scale error.
+    pub odometer_scale_error: Vec<f64>,
+    /// What happened.
+    pub report: FusionReport,
+}
+
+/// One propagation step: the nominal update of `x` and the Jacobian and process noise.
+fn propagate(
+    x: &mut V7,
+    i: usize,
+    inp: &DrInputs,
+    grid: &mut GridModel,
+    noise: &DrNoise,
+    gnss_tau_s: f64,
+    gnss_sigma_m: f64,
+) -> Result<(M7, M7, [f64; 2], f64)> {
+    let dt = inp.epochs_s[i + 1] - inp.epochs_s[i];
+    let gf = grid.factors(x[E], x[N])?;
+    let k = gf.ground_to_grid(inp.height_m);
+    let ds = inp.ground_m[i];
+    let still = inp.still[i];
+    let (dpsi, bias_gain) = if still { (0.0, 0.0) } else { (inp.dpsi_rad[i] - x[BIAS] * dt, dt) };
+    let psi_mid = x[PSI] + 0.5 * dpsi - gf.convergence_rad;
+    let (s, c) = psi_mid.sin_cos();
+    let d = (1.0 + x[SCALE]) * k * ds;
+    let de = d * s;
+    let dn = d * c;
+    let phi = (-dt / gnss_tau_s).exp();
+
+    let mut f = M7::identity();
+    f[(E, PSI)] = d * c;
+    f[(E, BIAS)] = -0.5 * bias_gain * d * c;
+    f[(E, SCALE)] = k * ds * s;
+    f[(N, PSI)] = -d * s;
+    f[(N, BIAS)] = 0.5 * bias_gain * d * s;
+    f[(N, SCALE)] = k * ds * c;
+    f[(PSI, BIAS)] = -bias_gain;
+    f[(GE, GE)] = phi;
+    f[(GN, GN)] = phi;
+
+    let mut q = M7::zeros();
+    // Distance noise along the track.
+    let sd2 = (k * noise.distance_sigma_m).powi(2) * if ds == 0.0 { 0.0 } else { 1.0 };
+    q[(E, E)] += sd2 * s * s;
+    q[(E, N)] += sd2 * s * c;
+    q[(N, E)] += sd2 * s * c;
+    q[(N, N)] += sd2 * c * c;
+    // Heading noise, also moving the position through the midpoint heading.
+    if !still {
+        let qpsi = noise.gyro_arw_deg_rts.to_radians().powi(2) * dt;
+        let g = [0.5 * d * c, -0.5 * d * s, 1.0];
+        let idx = [E, N, PSI];
+        for a in 0..3 {
+            for b in 0..3 {
+                q[(idx[a], idx[b])] += qpsi * g[a] * g[b];
+            }
+        }
+    }
+    let qp = noise.position_rw_m_rts.powi(2) * dt * if ds == 0.0 { 0.0 } else { 1.0 };
+    q[(E, E)] += qp;
+    q[(N, N)] += qp;
+    q[(BIAS, BIAS)] = noise.gyro_bias_rw_deg_s_rts.to_radians().powi(2) * dt;
+    q[(SCALE, SCALE)] = noise.odometer_scale_rw_rts.powi(2) * dt;
+    let qg = gnss_sigma_m.powi(2) * (1.0 - phi * phi);
+    q[(GE, GE)] = qg;
+    q[(GN, GN)] = qg;
+
+    x[E] += de;
+    x[N] += dn;
+    x[PSI] += dpsi;
+    x[GE] *= phi;
+    x[GN] *= phi;
+    Ok((f, q, [de, dn], gf.convergence_rad))
+}
+
+/// Runs the filter over the epochs with the GNSS measurements (none: dead reckoning)
+/// and smooths backwards when there were updates.
+pub fn fuse(
+    inp: &DrInputs,
+    init: &InitialState,
+    meas: &[GnssMeasurement],
+    noise: &DrNoise,
+    gnss: &GnssTuning,
+    crs_grid: &mut GridModel,
+) -> Result<FusionOutput> {
+    let n = inp.epochs_s.len();
+    // One Gauss–Markov process for the wandering error: the model of the commonest quality.
+    let gm = dominant_model(meas).unwrap_or(gnss.autonomous);
+    let (tau, sigma_g) = (gm.correlation_time_s.max(1.0), gm.correlated_sigma_m);
+
+    let mut x = V7::zeros();
+    x[E] = init.easting_m;
+    x[N] = init.northing_m;
+    x[PSI] = init.true_heading_rad;
+    let mut p = M7::zeros();
+    p[(E, E)] = init.position_sigma_m.powi(2);
+    p[(N, N)] = init.position_sigma_m.powi(2);
+    p[(PSI, PSI)] = init.heading_sigma_rad.powi(2);
+    p[(BIAS, BIAS)] = noise.gyro_bias_sigma_deg_s.to_radians().powi(2);
+    p[(SCALE, SCALE)] = noise.odometer_scale_sigma.powi(2);
+    p[(GE, GE)] = sigma_g.powi(2).max(1e-8);
+    p[(GN, GN)] = sigma_g.powi(2).max(1e-8);
+
+    let mut steps: Vec<Step<7>> = Vec::with_capacity(n);
+    let mut gamma = Vec::with_capacity(n);
+    gamma.push(crs_grid.factors(x[E], x[N])?.convergence_rad);
+    steps.push(Step { f: M7::identity(), x_pred: x, p_pred: p, x_filt: x, p_filt: p });
+    let mut report = FusionReport::default();
+    let mut accepted_times: Vec<f64> = Vec::new();
+    let mut j = 0usize; // next measurement
+    while j < meas.len() && meas[j].time_s <= inp.epochs_s[0] {
+        report.fixes_outside += 1;
+        j += 1;
+    }
+    let mut consecutive_rejects = 0usize;
+    for i in 0..n.saturating_sub(1) {
+        let (f, q, disp, g) = propagate(&mut x, i, inp, crs_grid, noise, tau, sigma_g)?;
+        p = f * p * f.transpose() + q;
+        let (x_pred, p_pred) = (x, p);
+        gamma.push(g);
+        let (t0, t1) = (inp.epochs_s[i], inp.epochs_s[i + 1]);
+        while j < meas.len() && meas[j].time_s <= t1 {
+            let m = &meas[j];
+            j += 1;
+            // Shift the fix to the epoch with the interval's own displacement.
+            let frac = (t1 - m.time_s) / (t1 - t0);
+            let z = [m.easting_m + frac * disp[0], m.northing_m + frac * disp[1]];
+            let correlated = m.model.correlated_sigma_m > 0.0;
+            let mut h = SMatrix::<f64, 2, 7>::zeros();
+            h[(0, E)] = 1.0;
+            h[(1, N)] = 1.0;
+            if correlated {
+                h[(0, GE)] = 1.0;
+                h[(1, GN)] = 1.0;
+            }
+            let zhat = h * x;
+            let nu = SVector::<f64, 2>::new(z[0] - zhat[0], z[1] - zhat[1]);
+            let mut r = SMatrix::<f64, 2, 2>::identity() * m.white_sigma_m.max(0.01).powi(2);
+            if !correlated {
+                // Without a Gauss–Markov state the whole σ is white.
+                r *= 1.0 + (m.model.correlated_sigma_m / m.white_sigma_m.max(0.01)).powi(2);
+            }
+            let mut u = update(&mut x, &mut p, nu, &h, &r, gnss.gate_nis);
+            if !u.applied && u.nis.is_finite() {
+                consecutive_rejects += 1;
+                if consecutive_rejects > gnss.max_consecutive_rejects {
+                    r *= u.nis / gnss.gate_nis * 1.01;
+                    u = update(&mut x, &mut p, nu, &h, &r, gnss.gate_nis);
+                    if u.applied {
+                        report.fixes_forced += 1;
+                    }
+                }
+            }
+            if u.applied {
+                consecutive_rejects = 0;
+                report.fixes_used += 1;
+                accepted_times.push(m.time_s);
+            } else {
+                report.fixes_rejected += 1;
+                if report.rejected_times_s.len() < 100 {
+                    report.rejected_times_s.push(m.time_s);
+                }
+            }
+        }
+        steps.push(Step { f, x_pred, p_pred, x_filt: x, p_filt: p });
+    }
+    report.fixes_outside += meas.len() - j;
+
+    let states: Vec<(V7, M7)> = if report.fixes_used > 0 {
+        rts(&steps)
+    } else {
+        steps.iter().map(|s| (s.x_filt, s.p_filt)).collect()
+    };
+    drop(steps);
+    let mut out = FusionOutput {
+        easting_m: Vec::with_capacity(n),
+        northing_m: Vec::with_capacity(n),
+        grid_heading_rad: Vec::with_capacity(n),
+        sigma_e_m: Vec::with_capacity(n),
+        sigma_n_m: Vec::with_capacity(n),
+        sigma_heading_rad: Vec::with_capacity(n),
+        gyro_bias_rad_s: Vec::with_capacity(n),
+        odometer_scale_error: Vec::with_capacity(n),
+        report: FusionReport::default(),
+    };
+    for (k, (xs, ps)) in states.iter().enumerate() {
+        out.easting_m.push(xs[E]);
+        out.northing_m.push(xs[N]);
+        out.grid_heading_rad.push(xs[PSI] - gamma[k]);
+        out.sigma_e_m.push(ps[(E, E)].max(0.0).sqrt());
+        out.sigma_n_m.push(ps[(N, N)].max(0.0).sqrt());
+        out.sigma_heading_rad.push(ps[(PSI, PSI)].max(0.0).sqrt());
+        out.gyro_bias_rad_s.push(xs[BIAS]);
+        out.odometer_scale_error.push(xs[SCALE]);
+    }
+    report.final_gyro_bias_deg_s = out.gyro_bias_rad_s.last().map_or(0.0, |b| b.to_degrees());
+    report.mean_odometer_scale_error =
+        out.odometer_scale_error.iter().sum::<f64>() / out.odometer_scale_error.len().max(1) as f64;
+    for w in accepted_times.windows(2) {
+        if w[1] - w[0] > 5.0 {
+            let lo = inp.epochs_s.partition_point(|t| *t < w[0]);
+            let hi = inp.epochs_s.partition_point(|t| *t <= w[1]);
+            let max_sigma = (lo..hi).map(|k| out.sigma_e_m[k].hypot(out.sigma_n_m[k])).fold(0.0, f64::max);
+            report.outages.push(Outage { start_s: w[0], end_s: w[1], max_sigma_m: max_sigma });
+        }
+    }
+    out.report = report;
+    Ok(out)
+}
+
+fn dominant_model(meas: &[GnssMeasurement]) -> Option<crate::gnss::GnssErrorModel> {
+    let mut counts: Vec<(trasse_core::stream::FixQuality, usize, crate::gnss::GnssErrorModel)> = Vec::new();
+    for m in meas {
+        match counts.iter_mut().find(|c| c.0 == m.quality) {
+            Some(c) => c.1 += 1,
+            None => counts.push((m.quality, 1, m.model)),
+        }
+    }
+    counts.into_iter().max_by_key(|c| c.1).map(|c| c.2)
+}
+
+#[cfg(test)]
+mod tests;

@@ -1,0 +1,363 @@
+//! The whole georeferencing of one drive: common epochs (the ABS records), wheel
+//! distances, the ABS + accelerometer filter, pitch, gyro heading, then dead reckoning
+//! alone or fused with GNSS, in the drive's CRS.
+
+mod dead_reckoning;
+
+pub use dead_reckoning::{dead_reckoning_data, heading_check, DeadReckoningData, HeadingCheck};
+
+use crate::accel::{AccelTuning, GapReport};
+use crate::fusion::align::{align_to_gnss, InitialAlignment};
+use crate::fusion::height::fuse_height;
+use crate::fusion::{fuse, DrInputs, DrNoise, FusionReport, InitialState};
+use crate::gnss::{gnss_measurements, gnss_trajectory, GnssMeasurement, GnssSkipped, GnssTuning};
+use crate::grid::GridModel;
+use crate::heading::GyroBias;
+use crate::reference::{reference_trajectory, unwrap_angles};
+use crate::resample::resample;
+use crate::van::VanProfile;
+use crate::wheels::Period;
+use serde::Serialize;
+use trasse_core::crs::{Crs, CrsBackend};
+use trasse_core::stream::DriveStreams;
+use trasse_core::{Error, Result, Trajectory, TrajectoryEpoch, TrajectorySource};
+
+/// Where the pitch for the gravity term, the horizontal reduction and the gyro
+/// correction comes from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum PitchSource {
+    /// Accelerometer minus the wheels' acceleration (no reference needed).
+    Accelerometer,
+    /// The reference trajectory's pitch (the thesis used the Applanix pitch, §6.2.2).
+    Reference,
+}
+
+/// Options of [`georeference`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct GeorefOptions {
+    /// Which trajectory to produce: fused, dr, gnss or reference.
+    pub source: TrajectorySource,
+    /// Output CRS (`EPSG:…`); `None`: the UTM zone of the drive.
+    pub crs: Option<String>,
+    /// Library that computes the projection (PROJ with the feature `proj`).
+    pub crs_backend: CrsBackend,
+    /// Pitch source.
+    pub pitch: PitchSource,
+    /// Use the ABS + accelerometer filter for the distances (else the rear wheels alone).
+    pub use_accel_filter: bool,
+    /// Tuning of that filter; `None`: [`AccelTuning::from_specs`] with the van's threshold speed.
+    pub accel: Option<AccelTuning>,
+    /// Dead-reckoning sensor noise.
+    pub dr_noise: DrNoise,
+    /// GNSS error models and gating.
+    pub gnss: GnssTuning,
+    /// Start the dead reckoning at the reference trajectory instead of aligning to GNSS.
+    pub init_from_reference: bool,
+    /// Distance of the initial GNSS alignment, m.
+    pub align_distance_m: f64,
+}
+
+impl Default for GeorefOptions {
+    fn default() -> Self {
+        GeorefOptions {
+            source: TrajectorySource::Fused,
+            crs: None,
+            crs_backend: CrsBackend::preferred(),
+            pitch: PitchSource::Accelerometer,
+            use_accel_filter: true,
+            accel: None,
+            dr_noise: DrNoise::default(),
+            gnss: GnssTuning::default(),
+            init_from_reference: false,
+            align_distance_m: 300.0,
+        }
+    }
+}
+
+/// What georeferencing did (the drive report reads this).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct GeorefReport {
+    /// Output CRS, `None` for a local frame.
+    pub crs: Option<String>,
+    /// Trajectory source produced.
+    pub source: TrajectorySource,
+    /// Output epochs.
+    pub epochs: usize,
+    /// Stationary periods.
+    pub stationary: Vec<Period>,
+    /// Gyro bias estimates.
+    pub gyro_bias: GyroBias,
+    /// ABS gaps bridged by the accelerometer.
+    pub gaps: Vec<GapReport>,
+    /// Accelerometer bias at the end of the filter, m/s².
+    pub accel_bias_mps2: Option<f64>,
+    /// Gyro vs rear-wheel heading.
+    pub heading_check: HeadingCheck,
+    /// How the start was found.
+    pub initial_alignment: Option<InitialAlignment>,
+    /// The fusion filter's account.
+    pub fusion: Option<FusionReport>,
+    /// Fixes not used as measurements.
+    pub gnss_skipped: GnssSkipped,
+    /// Things the user should know.
+    pub warnings: Vec<String>,
+}
+
+/// A georeferenced drive.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Georeferenced {
+    /// The trajectory in the output CRS.
+    pub trajectory: Trajectory,
+    /// What was done.
+    pub report: GeorefReport,
+}
+
+/// The output CRS: the option, else the UTM zone of the first GNSS fix or reference
+/// epoch; `None` when the drive has no absolute position at all.
+pub fn choose_crs(streams: &DriveStreams, crs: Option<&str>, backend: CrsBackend) -> Result<Option<Crs>> {
+    if let Some(c) = crs {
+        return Crs::parse_with(c, backend).map(Some);
+    }
+    let utm = |lat: f64, lon: f64| -> Result<Option<Crs>> {
+        let zone = Crs::utm_for(lat, lon)?;
+        Crs::from_epsg_with(zone.epsg(), backend).map(Some)
+    };
+    if let Some(f) = streams.gnss.iter().find(|f| f.lat_deg.is_finite() && f.lon_deg.is_finite()) {
+        return utm(f.lat_deg, f.lon_deg);
+    }
+    if let Some(r) = streams.reference.first() {
+        return utm(r.lat_rad.to_degrees(), r.lon_rad.to_degrees());
+    }
+    Ok(None)
+}
+
+/// Georeferences a drive.
+pub fn georeference(
+    streams: &DriveStreams,
+    van: &VanProfile,
+    options: &GeorefOptions,
+) -> Result<Georeferenced> {
+    let crs = choose_crs(streams, options.crs.as_deref(), options.crs_backend)?;
+    let week = streams.gps_week;
+    let empty_report = |source, crs: Option<&Crs>, epochs| GeorefReport {
+        crs: crs.map(|c| c.name()),
+        source,
+        epochs,
+        stationary: vec![],
+        gyro_bias: GyroBias::default(),
+        gaps: vec![],
+        accel_bias_mps2: None,
+        heading_check: HeadingCheck::default(),
+        initial_alignment: None,
+        fusion: None,
+        gnss_skipped: GnssSkipped::default(),
+        warnings: vec![],
+    };
+    match options.source {
+        TrajectorySource::Reference => {
+            let c = crs.as_ref().ok_or_else(|| {
+                Error::invalid("source reference", "the drive has no reference trajectory (SBET)")
+            })?;
+            if streams.reference.is_empty() {
+                return Err(Error::invalid(
+                    "source reference",
+                    "the drive has no reference trajectory (SBET)",
+                ));
+            }
+            let t = reference_trajectory(&streams.reference, c, week)?;
+            let n = t.epochs.len();
+            return Ok(Georeferenced {
+                trajectory: t,
+                report: empty_report(TrajectorySource::Reference, Some(c), n),
+            });
+        }
+        TrajectorySource::Gnss => {
+            let c =
+                crs.as_ref().ok_or_else(|| Error::invalid("source gnss", "the drive has no GNSS fixes"))?;
+            let (meas, skipped) = gnss_measurements(&streams.gnss, Some(c), &options.gnss)?;
+            if meas.is_empty() {
+                return Err(Error::invalid("source gnss", "the drive has no usable GNSS fix"));
+            }
+            let t = gnss_trajectory(&meas, c, week)?;
+            let mut report = empty_report(TrajectorySource::Gnss, Some(c), t.epochs.len());
+            report.gnss_skipped = skipped;
+            return Ok(Georeferenced { trajectory: t, report });
+        }
+        TrajectorySource::Fused | TrajectorySource::Dr => {}
+        other => {
+            return Err(Error::invalid(
+                "trajectory source",
+                format!(
+                    "{} is not produced by georeferencing (use fused, dr, gnss or reference)",
+                    other.as_str()
+                ),
+            ))
+        }
+    }
+    let dr = dead_reckoning_data(streams, van, options)?;
+    let (meas, skipped) = match &crs {
+        Some(c) => gnss_measurements(&streams.gnss, Some(c), &options.gnss)?,
+        None => (Vec::new(), GnssSkipped::default()),
+    };
+    let height_m = median(meas.iter().map(|m| m.height_m).filter(|h| h.is_finite()))
+        .or_else(|| median(streams.reference.iter().map(|r| r.alt_m)))
+        .unwrap_or(0.0);
+    let mut warnings = dr.warnings.clone();
+    let (init, alignment, absolute) =
+        initial_state(streams, &dr, &meas, crs.as_ref(), options, &mut warnings)?;
+    // Without any absolute position the result is in a local frame, not in the CRS.
+    let crs = if absolute { crs } else { None };
+    let mut grid = GridModel::new(crs.as_ref());
+    let inputs = DrInputs {
+        epochs_s: &dr.epochs_s,
+        ground_m: &dr.ground_m,
+        dpsi_rad: &dr.dpsi_rad,
+        still: &dr.still,
+        height_m,
+    };
+    let mut source = options.source;
+    if source == TrajectorySource::Fused && meas.is_empty() {
+        warnings.push("no usable GNSS fix: the trajectory is dead reckoning only".into());
+        source = TrajectorySource::Dr;
+    }
+    let updates: &[GnssMeasurement] = if source == TrajectorySource::Fused { &meas } else { &[] };
+    let mut noise = options.dr_noise;
+    if dr.gyro_heading && dr.gyro_bias.samples.is_empty() {
+        warnings.push("no stationary period: the gyro bias is left to the GNSS fusion".into());
+        noise.gyro_bias_sigma_deg_s = noise.gyro_bias_unknown_sigma_deg_s;
+    }
+    let fused = fuse(&inputs, &init, updates, &noise, &options.gnss, &mut grid)?;
+    let (heights, _) = if source == TrajectorySource::Fused {
+        fuse_height(&dr.epochs_s, &dr.climb_m, &dr.slope_m, &meas)
+    } else {
+        let h0 = meas.first().map(|m| m.height_m).unwrap_or(f64::NAN);
+        (crate::heading::integrate(h0, &dr.climb_m), vec![])
+    };
+    let epochs = (0..dr.epochs_s.len())
+        .map(|k| TrajectoryEpoch {
+            time_s: dr.epochs_s[k],
+            easting_m: fused.easting_m[k],
+            northing_m: fused.northing_m[k],
+            height_m: heights[k],
+            heading_rad: trasse_core::angle::normalize_azimuth(fused.grid_heading_rad[k]),
+            speed_mps: dr.speed_mps[k],
+            sigma_e_m: fused.sigma_e_m[k],
+            sigma_n_m: fused.sigma_n_m[k],
+            source,
+        })
+        .collect::<Vec<_>>();
+    let report = GeorefReport {
+        crs: crs.as_ref().map(|c| c.name()),
+        source,
+        epochs: epochs.len(),
+        stationary: dr.stationary.clone(),
+        gyro_bias: dr.gyro_bias.clone(),
+        gaps: dr.gaps.clone(),
+        accel_bias_mps2: dr.accel_bias_mps2.is_finite().then_some(dr.accel_bias_mps2),
+        heading_check: heading_check(&dr),
+        initial_alignment: alignment,
+        fusion: Some(fused.report),
+        gnss_skipped: skipped,
+        warnings,
+    };
+    Ok(Georeferenced {
+        trajectory: Trajectory { crs: crs.map(|c| c.name()), gps_week: week, epochs },
+        report,
+    })
+}
+
+fn median(values: impl Iterator<Item = f64>) -> Option<f64> {
+    let mut v: Vec<f64> = values.collect();
+    if v.is_empty() {
+        return None;
+    }
+    v.sort_by(f64::total_cmp);
+    Some(v[v.len() / 2])
+}
+
+/// The start of dead reckoning: aligned to the GNSS fixes, else the reference, else a
+/// local frame at the origin heading north (the flag is `false` then).
+fn initial_state(
+    streams: &DriveStreams,
+    dr: &DeadReckoningData,
+    meas: &[GnssMeasurement],
+    crs: Option<&Crs>,
+    options: &GeorefOptions,
+    warnings: &mut Vec<String>,
+) -> Result<(InitialState, Option<InitialAlignment>, bool)> {
+    let t0 = dr.epochs_s[0];
+    let from_reference = |crs: &Crs| -> Result<Option<InitialState>> {
+        let r = &streams.reference;
+        if r.len() < 2 || t0 < r[0].time_s || t0 > r[r.len() - 1].time_s {
+            return Ok(None);
+        }
+        let t: Vec<f64> = r.iter().map(|x| x.time_s).collect();
+        let at = |v: Vec<f64>| resample(&t, &v, &[t0])[0];
+        let lat = at(r.iter().map(|x| x.lat_rad).collect()).to_degrees();
+        let lon = at(r.iter().map(|x| x.lon_rad).collect()).to_degrees();
+        let hdg = at(unwrap_angles(&r.iter().map(|x| x.heading_rad).collect::<Vec<_>>()));
+        let (e, n) = crs.to_grid(lat, lon)?;
+        Ok(Some(InitialState {
+            easting_m: e,
+            northing_m: n,
+            true_heading_rad: hdg,
+            position_sigma_m: 0.05,
+            heading_sigma_rad: 0.05f64.to_radians(),
+        }))
+    };
+    if let Some(c) = crs {
+        if options.init_from_reference {
+            if let Some(s) = from_reference(c)? {
+                return Ok((s, None, true));
+            }
+            warnings.push("the reference does not cover the first epoch: aligned to GNSS instead".into());
+        }
+        if let Some(a) =
+            align_to_gnss(&dr.epochs_s, &dr.ground_m, &dr.dpsi_rad, meas, options.align_distance_m)
+        {
+            let (lat, lon) = c.to_geographic(a.easting_m, a.northing_m)?;
+            let gamma = c.grid_factors(lat, lon)?.convergence_rad;
+            let s = InitialState {
+                easting_m: a.easting_m,
+                northing_m: a.northing_m,
+                true_heading_rad: a.grid_heading_rad + gamma,
+                position_sigma_m: (2.0 * a.residual_rms_m).max(1.0),
+                heading_sigma_rad: a.heading_sigma_rad,
+            };
+            return Ok((s, Some(a), true));
+        }
+        if let Some(s) = from_reference(c)? {
+            warnings.push("too few GNSS fixes to align the start: started at the reference".into());
+            return Ok((s, None, true));
+        }
+        if let Some(m) = meas.first() {
+            warnings.push(
+                "the GNSS fixes span too little path to align the heading: heading unknown (0 ± 180°)".into(),
+            );
+            return Ok((
+                InitialState {
+                    easting_m: m.easting_m,
+                    northing_m: m.northing_m,
+                    true_heading_rad: 0.0,
+                    position_sigma_m: 10.0,
+                    heading_sigma_rad: std::f64::consts::PI,
+                },
+                None,
+                true,
+            ));
+        }
+    }
+    warnings.push("no absolute position: dead reckoning in a local frame from (0, 0), heading north".into());
+    Ok((
+        InitialState {
+            easting_m: 0.0,
+            northing_m: 0.0,
+            true_heading_rad: 0.0,
+            position_sigma_m: 0.0,
+            heading_sigma_rad: 0.0,
+        },
+        None,
+        false,
+    ))
+}

@@ -1,0 +1,134 @@
+//! Resampling of streams onto common epochs by linear interpolation (thesis eq. 6.2)
+//! and exact integrals of the linearly interpolated signal between epochs (for rates
+//! and accelerations that must be summed, not sampled).
+
+use trasse_core::{Error, Result};
+
+/// Checks that `times` are finite and strictly increasing; names the stream and index.
+pub fn check_increasing(stream: &str, times: &[f64]) -> Result<()> {
+    for (i, w) in times.windows(2).enumerate() {
+        if !(w[0].is_finite() && w[1].is_finite()) {
+            return Err(Error::invalid(format!("{stream} time"), format!("record {} is not finite", i + 1)));
+        }
+        if w[1] <= w[0] {
+            return Err(Error::invalid(
+                format!("{stream} time"),
+                format!("record {} at {} s is not after record {} at {} s", i + 1, w[1], i, w[0]),
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// Eq. 6.2: `x = x_i + (x_{i+1} − x_i)/(t_{i+1} − t_i)·(t − t_i)` for `t_i ≤ t ≤ t_{i+1}`;
+/// `None` outside `[times[0], times[last]]`. `times` strictly increasing.
+pub fn interpolate(times: &[f64], values: &[f64], t: f64) -> Option<f64> {
+    let n = times.len().min(values.len());
+    if n == 0 || !(t >= times[0] && t <= times[n - 1]) {
+        return None;
+    }
+    let k = times[..n].partition_point(|&x| x <= t).clamp(1, n.max(2) - 1);
+    if n == 1 {
+        return Some(values[0]);
+    }
+    Some(lerp(times[k - 1], values[k - 1], times[k], values[k], t))
+}
+
+fn lerp(t0: f64, x0: f64, t1: f64, x1: f64, t: f64) -> f64 {
+    x0 + (x1 - x0) / (t1 - t0) * (t - t0)
+}
+
+/// Eq. 6.2 at every epoch (epochs sorted ascending); `NaN` outside the stream's span.
+/// One merge pass, O(n + m).
+pub fn resample(times: &[f64], values: &[f64], epochs: &[f64]) -> Vec<f64> {
+    let n = times.len().min(values.len());
+    let mut out = Vec::with_capacity(epochs.len());
+    let mut k = 1usize;
+    for &t in epochs {
+        if n < 2 || !(t >= times[0] && t <= times[n - 1]) {
+            out.push(if n == 1 && t == times[0] { values[0] } else { f64::NAN });
+            continue;
+        }
+        while k < n - 1 && times[k] < t {
+            k += 1;
+        }
+        while k > 1 && times[k - 1] > t {
+            k -= 1;
+        }
+        out.push(lerp(times[k - 1], values[k - 1], times[k], values[k], t));
+    }
+    out
+}
+
+/// The integral `∫_{times[0]}^{epoch} x(t) dt` of the linearly interpolated signal at
+/// every epoch (sorted ascending), exact for the piecewise-linear signal; `NaN` outside
+/// the stream's span. Differences of consecutive outputs are the interval integrals
+/// (e.g. heading change from a rate, speed change from an acceleration).
+pub fn integral_at(times: &[f64], values: &[f64], epochs: &[f64]) -> Vec<f64> {
+    let n = times.len().min(values.len());
+    let mut out = Vec::with_capacity(epochs.len());
+    if n < 2 {
+        out.resize(epochs.len(), f64::NAN);
+        return out;
+    }
+    let mut k = 0usize; // current segment [k, k+1]
+    let mut acc = 0.0; // integral up to times[k]
+    for &t in epochs {
+        if !(t >= times[0] && t <= times[n - 1]) {
+            out.push(f64::NAN);
+            continue;
+        }
+        if t < times[k] {
+            // Epochs went backwards (not expected): restart the running sum.
+            k = 0;
+            acc = 0.0;
+        }
+        while k + 1 < n - 1 && times[k + 1] <= t {
+            acc += 0.5 * (values[k] + values[k + 1]) * (times[k + 1] - times[k]);
+            k += 1;
+        }
+        let h = times[k + 1] - times[k];
+        let tau = t - times[k];
+        let slope = (values[k + 1] - values[k]) / h;
+        out.push(acc + values[k] * tau + 0.5 * slope * tau * tau);
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn interpolation_is_eq_6_2() {
+        let t = [0.0, 1.0, 3.0];
+        let x = [0.0, 10.0, 30.0 + 10.0];
+        assert_eq!(interpolate(&t, &x, 0.5), Some(5.0));
+        assert_eq!(interpolate(&t, &x, 2.0), Some(25.0));
+        assert_eq!(interpolate(&t, &x, 3.0), Some(40.0));
+        assert_eq!(interpolate(&t, &x, 3.1), None);
+        let r = resample(&t, &x, &[-1.0, 0.0, 0.25, 2.5, 3.0]);
+        assert!(r[0].is_nan());
+        assert_eq!(&r[1..], &[0.0, 2.5, 32.5, 40.0]);
+    }
+
+    #[test]
+    fn integral_of_linear_signal_is_exact() {
+        // x(t) = 2 + 3t sampled at uneven times: ∫0^T = 2T + 1.5T².
+        let times: Vec<f64> = (0..50).map(|i| (i as f64) * 0.1 + 0.003 * ((i * 7) % 5) as f64).collect();
+        let values: Vec<f64> = times.iter().map(|t| 2.0 + 3.0 * t).collect();
+        let epochs = [0.0, 0.55, 1.234, 3.0, 4.9];
+        let got = integral_at(&times, &values, &epochs);
+        for (e, g) in epochs.iter().zip(got) {
+            let want = 2.0 * e + 1.5 * e * e;
+            assert!((g - want).abs() < 1e-12, "{e}: {g} vs {want}");
+        }
+    }
+
+    #[test]
+    fn time_order_errors_name_the_record() {
+        assert!(check_increasing("imu", &[0.0, 1.0, 2.0]).is_ok());
+        let e = check_increasing("imu", &[0.0, 1.0, 1.0]).unwrap_err().to_string();
+        assert!(e.contains("record 2"), "{e}");
+    }
+}

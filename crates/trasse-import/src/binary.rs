@@ -1,0 +1,92 @@
+//! Shared rules of the fixed-size little-endian record formats (INTDAQ `.BIN`, SBET):
+//! a file that is not a whole number of records is reported with the byte offset of
+//! the partial record, bad records with their own offset.
+
+use crate::text::ParseStats;
+use std::path::Path;
+use trasse_core::error::{Error, Location, Result};
+
+/// The number of whole records in `len` bytes. A trailing partial record is an error
+/// naming its byte offset; in lenient mode it is skipped and counted instead.
+pub(crate) fn whole_records(
+    len: usize,
+    record_bytes: usize,
+    path: &Path,
+    lenient: bool,
+    stats: &mut ParseStats,
+) -> Result<usize> {
+    let whole = len / record_bytes;
+    let rest = len % record_bytes;
+    if rest != 0 {
+        let err = Error::parse(
+            Location::byte(path, (whole * record_bytes) as u64),
+            format!(
+                "a whole {record_bytes}-byte record (file size {len} is not a multiple of {record_bytes})"
+            ),
+            Some(format!("{rest} trailing bytes")),
+        );
+        if !lenient {
+            return Err(err);
+        }
+        stats.bad_lines += 1;
+        stats.note(err.to_string());
+    }
+    if whole == 0 {
+        return Err(Error::parse(
+            Location::file(path),
+            format!("at least one {record_bytes}-byte record"),
+            Some(format!("{len} bytes")),
+        ));
+    }
+    Ok(whole)
+}
+
+/// A bad record at `offset`: an error, or skipped and counted when lenient.
+#[cold]
+pub(crate) fn bad_record(
+    path: &Path,
+    offset: usize,
+    expected: String,
+    found: String,
+    lenient: bool,
+    stats: &mut ParseStats,
+) -> Result<()> {
+    let err = Error::parse(Location::byte(path, offset as u64), expected, Some(found));
+    if !lenient {
+        return Err(err);
+    }
+    stats.note(err.to_string());
+    Ok(())
+}
+
+/// Whether a record's time `t` comes strictly after `prev`: `Ok(false)` skips it
+/// (lenient, counted as duplicated or backward), an error in strict mode.
+#[inline]
+pub(crate) fn time_order(
+    prev: f64,
+    t: f64,
+    path: &Path,
+    offset: usize,
+    lenient: bool,
+    stats: &mut ParseStats,
+) -> Result<bool> {
+    if t > prev {
+        return Ok(true);
+    }
+    let what = if t == prev { "duplicated" } else { "backward" };
+    let expected = format!("a time after the previous record's {prev}");
+    bad_record(path, offset, expected, format!("{t} ({what} time)"), lenient, stats)?;
+    if t == prev {
+        stats.duplicate_times += 1;
+    } else {
+        stats.backward_times += 1;
+    }
+    Ok(false)
+}
+
+#[inline(always)]
+pub(crate) fn f64_at(r: &[u8], at: usize) -> f64 {
+    let mut b = [0u8; 8];
+    b.copy_from_slice(&r[at..at + 8]);
+    f64::from_le_bytes(b)
+}

@@ -1,0 +1,228 @@
+//! Per-stream diagnostics of an imported drive — what `trasse inspect` prints: record
+//! counts, first/last GPS time, median rate, gaps, skipped lines, counter wraps,
+//! stationary periods and the IMU time-fit residuals.
+
+use crate::abs::WheelPulses;
+use crate::sync::TimeFit;
+use crate::text::ParseStats;
+use serde::Serialize;
+use std::path::Path;
+use trasse_core::stream::AbsRecord;
+
+/// An interval longer than this many median intervals is a gap (one missing record
+/// at a steady rate makes an interval of 2 medians; jitter stays far below 1.5).
+pub const GAP_FACTOR: f64 = 1.5;
+/// Shortest run without wheel pulses that counts as a stationary period, s.
+pub const MIN_STATIONARY_S: f64 = 1.0;
+
+/// Wheel-indexed counts, named like the `AUTO*.DAT` columns.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize)]
+pub struct WheelCounts {
+    /// Front right.
+    pub fr: u64,
+    /// Front left.
+    pub fl: u64,
+    /// Back (rear) right.
+    pub br: u64,
+    /// Back (rear) left.
+    pub bl: u64,
+}
+
+/// Periods in which no wheel gave a pulse (standing, or slower than the ABS threshold).
+#[derive(Debug, Clone, Default, PartialEq, Serialize)]
+pub struct Stationary {
+    /// Number of periods of at least [`MIN_STATIONARY_S`].
+    pub periods: u64,
+    /// Their total length, s.
+    pub total_s: f64,
+    /// The longest, s.
+    pub longest_s: f64,
+    /// `[start, end]` GPS times of each period.
+    pub spans_gps_s: Vec<[f64; 2]>,
+}
+
+/// What `inspect` says about one stream.
+#[derive(Debug, Clone, Default, PartialEq, Serialize)]
+pub struct StreamDiagnostics {
+    /// The file read (`None`: the drive has no such stream).
+    pub file: Option<String>,
+    /// Records delivered.
+    pub records: u64,
+    /// First GPS time, s of week (IMU: after synchronisation).
+    pub start_gps_s: Option<f64>,
+    /// Last GPS time, s of week.
+    pub end_gps_s: Option<f64>,
+    /// 1 / median interval, Hz.
+    pub rate_hz: Option<f64>,
+    /// Intervals longer than [`GAP_FACTOR`] median intervals (GNSS: between fixes, so
+    /// no-fix epochs count as gaps).
+    pub gaps: u64,
+    /// The longest such interval, s.
+    pub longest_gap_s: Option<f64>,
+    /// Records skipped because their time repeated the previous one (lenient mode).
+    pub duplicate_times: u64,
+    /// Records skipped because their time went backwards (lenient mode).
+    pub backward_times: u64,
+    /// Malformed lines or records skipped (lenient; NMEA checksums always).
+    pub bad_lines: u64,
+    /// NMEA sentences with a wrong checksum.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub bad_checksums: Option<u64>,
+    /// GNSS epochs without a fix.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub no_fix_epochs: Option<u64>,
+    /// ABS counter wraps per wheel.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub counter_wraps: Option<WheelCounts>,
+    /// ABS: periods without pulses.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub stationary: Option<Stationary>,
+    /// IMU: the PC→GPS clock model and its residuals.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub time_fit: Option<TimeFit>,
+    /// The first few problems noticed, `file:line: why`.
+    pub problems: Vec<String>,
+}
+
+impl StreamDiagnostics {
+    /// Diagnostics from a parse and the stream's GPS times (`NaN` times are left out).
+    pub fn from_times(file: Option<&Path>, stats: &ParseStats, times: impl Iterator<Item = f64>) -> Self {
+        let t: Vec<f64> = times.filter(|t| t.is_finite()).collect();
+        let mut d = StreamDiagnostics {
+            file: file.map(|p| p.display().to_string()),
+            records: stats.records,
+            start_gps_s: t.first().copied(),
+            end_gps_s: t.last().copied(),
+            duplicate_times: stats.duplicate_times,
+            backward_times: stats.backward_times,
+            bad_lines: stats.bad_lines,
+            problems: stats.problems.clone(),
+            ..Default::default()
+        };
+        if let Some(median) = median_interval(&t) {
+            d.rate_hz = Some(1.0 / median);
+            let (gaps, longest) = gaps(&t, median);
+            d.gaps = gaps;
+            d.longest_gap_s = longest;
+        }
+        d
+    }
+}
+
+/// Median of the positive intervals of increasing times.
+pub fn median_interval(times: &[f64]) -> Option<f64> {
+    let mut dt: Vec<f64> = times.windows(2).map(|w| w[1] - w[0]).filter(|d| *d > 0.0).collect();
+    if dt.is_empty() {
+        return None;
+    }
+    let mid = dt.len() / 2;
+    let (_, m, _) = dt.select_nth_unstable_by(mid, f64::total_cmp);
+    Some(*m)
+}
+
+/// Count and longest of the intervals longer than [`GAP_FACTOR`] × `median`.
+pub fn gaps(times: &[f64], median: f64) -> (u64, Option<f64>) {
+    let mut n = 0;
+    let mut longest: Option<f64> = None;
+    for w in times.windows(2) {
+        let dt = w[1] - w[0];
+        if dt > GAP_FACTOR * median {
+            n += 1;
+            longest = Some(longest.map_or(dt, |l: f64| l.max(dt)));
+        }
+    }
+    (n, longest)
+}
+
+/// Runs of intervals in which no wheel counter moved, at least [`MIN_STATIONARY_S`] long.
+pub fn stationary_periods(records: &[AbsRecord], pulses: &WheelPulses) -> Stationary {
+    let mut st = Stationary::default();
+    let mut start: Option<usize> = None;
+    let close = |st: &mut Stationary, s: usize, e: usize| {
+        let (t0, t1) = (records[s].time_s, records[e].time_s);
+        if t1 - t0 >= MIN_STATIONARY_S {
+            st.periods += 1;
+            st.total_s += t1 - t0;
+            st.longest_s = st.longest_s.max(t1 - t0);
+            st.spans_gps_s.push([t0, t1]);
+        }
+    };
+    for (i, d) in pulses.deltas.iter().enumerate() {
+        let still = d.iter().all(|&p| p == 0);
+        match (still, start) {
+            (true, None) => start = Some(i),
+            (false, Some(s)) => {
+                close(&mut st, s, i);
+                start = None;
+            }
+            _ => {}
+        }
+    }
+    if let Some(s) = start {
+        close(&mut st, s, pulses.deltas.len());
+    }
+    st
+}
+
+/// The whole drive as `inspect --json` prints it.
+#[derive(Debug, Clone, Default, PartialEq, Serialize)]
+pub struct DriveDiagnostics {
+    /// Drive identifier.
+    pub drive_id: String,
+    /// GPS week of the times, when known.
+    pub gps_week: Option<u16>,
+    /// `van` (a van-log directory) or `comma2k19`.
+    pub layout: String,
+    /// The van profile used (`None`: the nominal profile, no van.toml found).
+    pub van_profile: Option<String>,
+    /// Per stream.
+    pub streams: StreamsDiagnostics,
+    /// Things the user should know (missing sync, nominal van profile, …).
+    pub warnings: Vec<String>,
+}
+
+/// Diagnostics of every stream kind (absent streams have 0 records and no file).
+#[derive(Debug, Clone, Default, PartialEq, Serialize)]
+pub struct StreamsDiagnostics {
+    /// ABS wheel pulses.
+    pub abs: StreamDiagnostics,
+    /// ABS logger time log.
+    pub abs_time: StreamDiagnostics,
+    /// IMU (GPS times after synchronisation).
+    pub imu: StreamDiagnostics,
+    /// IMU sync pulses (PC times).
+    pub imu_events: StreamDiagnostics,
+    /// Applanix events (GPS times, both channels).
+    pub pos_events: StreamDiagnostics,
+    /// Reference trajectory.
+    pub reference: StreamDiagnostics,
+    /// GNSS.
+    pub gnss: StreamDiagnostics,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn rate_and_gaps_from_times() {
+        let t = [0.0, 0.1, 0.2, 0.5, 0.6, 0.7, 1.7];
+        let d = StreamDiagnostics::from_times(None, &ParseStats::default(), t.into_iter());
+        assert!((d.rate_hz.unwrap() - 10.0).abs() < 1e-9);
+        assert_eq!(d.gaps, 2);
+        assert!((d.longest_gap_s.unwrap() - 1.0).abs() < 1e-12);
+        assert_eq!((d.start_gps_s, d.end_gps_s), (Some(0.0), Some(1.7)));
+    }
+
+    #[test]
+    fn stationary_needs_all_wheels_still_for_a_second() {
+        let rec = |t: f64, c: u32| AbsRecord { time_s: t, counters: [c; 4], baro_hpa: 0.0, forward: true };
+        let mut recs: Vec<AbsRecord> = (0..5).map(|i| rec(i as f64 * 0.1, i)).collect();
+        recs.extend((5..25).map(|i| rec(i as f64 * 0.1, 4)));
+        recs.push(rec(2.5, 9));
+        let p = crate::abs::unwrap_counters(&recs, 65536).unwrap();
+        let s = stationary_periods(&recs, &p);
+        assert_eq!(s.periods, 1);
+        assert!((s.spans_gps_s[0][0] - 0.4).abs() < 1e-12 && (s.spans_gps_s[0][1] - 2.4).abs() < 1e-12);
+    }
+}

@@ -1,0 +1,344 @@
+//! A whole drive directory: the manifest (or discovery by name pattern), the van
+//! profile, every stream file, the IMU clock synchronisation, and the diagnostics.
+
+use crate::abs::{parse_abs, unwrap_counters};
+use crate::diagnostics::{stationary_periods, DriveDiagnostics, StreamDiagnostics, WheelCounts};
+use crate::discover::{ambiguity, scan, DriveFiles};
+use crate::manifest::{read_manifest, read_van, DriveManifest};
+use crate::sync::{fit_from_events, pair_events, TimeFit};
+use crate::text::{read_file, ParseStats};
+use crate::{abs_time, comma2k19, motion_bin, motion_txt, mpevent, nmea, posevent, sbet};
+use std::path::{Path, PathBuf};
+use trasse_core::error::{Error, Result};
+use trasse_core::registry::ImportOptions;
+use trasse_core::stream::{DriveStreams, FixQuality};
+use trasse_core::van::VanProfile;
+
+/// Everything read from one drive directory.
+#[derive(Debug, Clone)]
+pub struct ImportedDrive {
+    /// The drive directory.
+    pub dir: PathBuf,
+    /// All streams. IMU samples carry GPS time (`time_s`) when a clock model was
+    /// available, and are normalised to the contract's axes: `wz` multiplied by the
+    /// van's `gyro_sign`, `ax` by its `accel_sign`.
+    pub streams: DriveStreams,
+    /// The van profile (van.toml, or [`VanProfile::nominal`] when there is none).
+    pub van: VanProfile,
+    /// The van.toml read, `None` when the nominal profile is used.
+    pub van_path: Option<PathBuf>,
+    /// drive.toml, when the drive has one.
+    pub manifest: Option<DriveManifest>,
+    /// The files of each stream.
+    pub files: DriveFiles,
+    /// Output CRS from the manifest (`None`: the drive's UTM zone applies).
+    pub crs: Option<String>,
+    /// IMU PC→GPS clock model (comma2k19: boot→GPS) with its residuals.
+    pub imu_time_fit: Option<TimeFit>,
+    /// Per-stream diagnostics (what `trasse inspect` prints).
+    pub diagnostics: DriveDiagnostics,
+}
+
+fn rel(base: &Path, p: &Path) -> PathBuf {
+    if p.is_absolute() {
+        p.to_path_buf()
+    } else {
+        base.join(p)
+    }
+}
+
+/// Reads the drive in `dir`: a comma2k19 segment, or a van-log directory with an
+/// optional `drive.toml` (files it does not name are found by the default patterns).
+pub fn import_drive(dir: &Path, options: &ImportOptions) -> Result<ImportedDrive> {
+    if !dir.is_dir() {
+        return Err(Error::io(
+            dir,
+            std::io::Error::new(std::io::ErrorKind::NotFound, "not a drive directory"),
+        ));
+    }
+    if comma2k19::is_segment(dir) {
+        return import_comma(dir, options);
+    }
+    let manifest_path = dir.join("drive.toml");
+    let manifest = if manifest_path.is_file() { Some(read_manifest(&manifest_path)?) } else { None };
+    let m = manifest.clone().unwrap_or_default();
+    let (mut files, ambiguous) = scan(dir)?;
+    for (kind, given) in [
+        ("abs", &m.files.abs),
+        ("abs_time", &m.files.abs_time),
+        ("imu", &m.files.imu),
+        ("imu_events", &m.files.imu_events),
+        ("pos_events", &m.files.pos_events),
+        ("reference", &m.files.reference),
+        ("gnss", &m.files.gnss),
+    ] {
+        match given {
+            Some(p) => {
+                let p = rel(dir, p);
+                if !p.is_file() {
+                    return Err(Error::parse(
+                        trasse_core::Location::file(&manifest_path),
+                        format!("[files] {kind} naming an existing file"),
+                        Some(p.display().to_string()),
+                    ));
+                }
+                *files.slot(kind) = Some(p);
+            }
+            None => {
+                if let Some((_, names)) = ambiguous.iter().find(|(k, _)| *k == kind) {
+                    return Err(ambiguity(dir, kind, names));
+                }
+            }
+        }
+    }
+    if files == DriveFiles::default() {
+        return Err(Error::invalid(
+            format!("drive {}", dir.display()),
+            "no drive files found (AUTO*.DAT, MOTION*.TXT/.BIN, SBET*.OUT, *.NMEA, … or a drive.toml [files])",
+        ));
+    }
+    let mut warnings = Vec::new();
+    let (van, van_path) = match &m.drive.van {
+        Some(p) => {
+            let p = rel(dir, p);
+            (read_van(&p)?, Some(p))
+        }
+        None if dir.join("van.toml").is_file() => {
+            (read_van(&dir.join("van.toml"))?, Some(dir.join("van.toml")))
+        }
+        None => {
+            warnings
+                .push("no van.toml: the nominal profile of the drive-format contract is used".to_string());
+            (VanProfile::nominal(), None)
+        }
+    };
+    if let Some(c) = &m.drive.crs {
+        trasse_core::crs::Crs::parse(c)?;
+    }
+    let drive_id = m.drive.id.clone().unwrap_or_else(|| {
+        dir.canonicalize()
+            .ok()
+            .as_deref()
+            .unwrap_or(dir)
+            .file_name()
+            .map_or("drive".into(), |n| n.to_string_lossy().into_owned())
+    });
+    let mut s = DriveStreams { drive_id, gps_week: m.drive.gps_week, ..Default::default() };
+    let mut d = DriveDiagnostics {
+        layout: "van".into(),
+        van_profile: van_path.as_ref().map(|p| p.display().to_string()),
+        ..Default::default()
+    };
+    let o = options;
+    let read = |p: &Path| read_file(p);
+
+    if let Some(p) = &files.abs {
+        let (recs, st) = parse_abs(&read(p)?, p, o, van.abs.counter_modulus)?;
+        let pulses = unwrap_counters(&recs, van.abs.counter_modulus)?;
+        let mut sd = StreamDiagnostics::from_times(Some(p), &st, recs.iter().map(|r| r.time_s));
+        let w = pulses.wraps;
+        sd.counter_wraps = Some(WheelCounts { fr: w[0], fl: w[1], br: w[2], bl: w[3] });
+        sd.stationary = Some(stationary_periods(&recs, &pulses));
+        d.streams.abs = sd;
+        s.abs = recs;
+    }
+    if let Some(p) = &files.abs_time {
+        let (recs, st) = abs_time::parse_abs_time(&read(p)?, p, o)?;
+        d.streams.abs_time = StreamDiagnostics::from_times(Some(p), &st, recs.iter().map(|r| r.gps_time_s));
+        s.abs_time = recs;
+    }
+    let mut imu_stats = None;
+    if let Some(p) = &files.imu {
+        let data = read(p)?;
+        let (recs, st) = if is_binary_imu(p, &data) {
+            motion_bin::parse_motion_bin(&data, p, o)?
+        } else {
+            motion_txt::parse_motion_txt(&data, p, o)?
+        };
+        s.imu = recs;
+        imu_stats = Some((p.clone(), st));
+    }
+    if let Some(p) = &files.imu_events {
+        let (t, st) = mpevent::parse_mpevent(&read(p)?, p, o)?;
+        // PC times: reported as they are (no GPS time before the fit).
+        d.streams.imu_events = StreamDiagnostics::from_times(Some(p), &st, t.iter().copied());
+        s.imu_events_pc_s = t;
+    }
+    if let Some(p) = &files.pos_events {
+        let (ev, st) = posevent::parse_posevent(&read(p)?, p, o)?;
+        let mut t: Vec<f64> = ev.channel_1.iter().chain(&ev.channel_2).map(|e| e.time_s).collect();
+        t.sort_by(f64::total_cmp);
+        d.streams.pos_events = StreamDiagnostics::from_times(Some(p), &st, t.into_iter());
+        s.pos_events = ev;
+    }
+    if let Some(p) = &files.reference {
+        let (recs, st) = sbet::parse_sbet(&read(p)?, p, o)?;
+        d.streams.reference = StreamDiagnostics::from_times(Some(p), &st, recs.iter().map(|r| r.time_s));
+        s.reference = recs;
+    }
+    if let Some(p) = &files.gnss {
+        let (log, st) = nmea::parse_nmea(&read(p)?, p, o)?;
+        match s.gps_week {
+            None => s.gps_week = Some(log.gps_week),
+            Some(w) if w != log.gps_week => warnings.push(format!(
+                "drive.toml gps_week {w} differs from the NMEA dates' week {} (times are seconds of the NMEA week)",
+                log.gps_week
+            )),
+            _ => {}
+        }
+        let mut sd = gnss_diagnostics(p, &st, &log.fixes);
+        sd.bad_checksums = Some(st.bad_checksums);
+        d.streams.gnss = sd;
+        s.gnss = log.fixes;
+    }
+
+    // IMU clock: coefficients from drive.toml, else the sync-pulse fit.
+    let fit = synchronise(&m, &s, &mut warnings)?;
+    if let Some(f) = &fit {
+        f.apply(&mut s.imu);
+        if let Some(w) = s.imu.windows(2).position(|w| w[1].time_s <= w[0].time_s) {
+            return Err(Error::invalid(
+                "IMU time fit",
+                format!("GPS times do not increase at sample {} (the clock model folds over)", w + 1),
+            ));
+        }
+    }
+    for smp in &mut s.imu {
+        smp.rate_deg_s[2] *= f64::from(van.imu.gyro_sign);
+        smp.accel_mps2[0] *= f64::from(van.imu.accel_sign);
+    }
+    if let Some((p, st)) = &imu_stats {
+        let mut sd = StreamDiagnostics::from_times(Some(p), st, s.imu.iter().map(|x| x.time_s));
+        sd.time_fit = fit.clone();
+        d.streams.imu = sd;
+    }
+    d.drive_id = s.drive_id.clone();
+    d.gps_week = s.gps_week;
+    d.warnings = warnings;
+    Ok(ImportedDrive {
+        dir: dir.to_path_buf(),
+        streams: s,
+        van,
+        van_path,
+        crs: m.drive.crs.clone(),
+        manifest,
+        files,
+        imu_time_fit: fit,
+        diagnostics: d,
+    })
+}
+
+/// `.BIN` is binary, `.TXT` ASCII; any other name is told by its first bytes
+/// (text logs hold no control characters besides tab, CR, LF).
+fn is_binary_imu(path: &Path, data: &[u8]) -> bool {
+    let ext = path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase);
+    match ext.as_deref() {
+        Some("bin") => true,
+        Some("txt") => false,
+        _ => data.iter().take(512).any(|&b| b < 0x20 && !matches!(b, b'\t' | b'\r' | b'\n')),
+    }
+}
+
+fn synchronise(m: &DriveManifest, s: &DriveStreams, warnings: &mut Vec<String>) -> Result<Option<TimeFit>> {
+    let channel = m.sync.pos_event_channel;
+    let chans = [s.pos_events.channel_1.as_slice(), s.pos_events.channel_2.as_slice()];
+    let have_events = !s.imu_events_pc_s.is_empty() && chans.iter().any(|c| !c.is_empty());
+    if let Some(coef) = m.sync.coefficients() {
+        let pairs = match channel {
+            Some(c @ (1 | 2)) if have_events => pair_events(&s.imu_events_pc_s, chans[usize::from(c) - 1]).0,
+            _ => Vec::new(),
+        };
+        let mut f = TimeFit::given(coef, &pairs);
+        f.channel = channel.filter(|_| !pairs.is_empty());
+        return Ok(Some(f));
+    }
+    if !have_events {
+        if !s.imu.is_empty() {
+            warnings.push(
+                "IMU not synchronised: no MPEVENT/POSEVENT pulses and no [sync] imu_a0… in drive.toml \
+                 (IMU GPS times unknown)"
+                    .into(),
+            );
+        }
+        return Ok(None);
+    }
+    match fit_from_events(&s.imu_events_pc_s, chans, channel) {
+        Ok(f) => Ok(Some(f)),
+        Err(e) if s.imu.is_empty() => {
+            warnings.push(format!("sync pulses could not be fitted: {e}"));
+            Ok(None)
+        }
+        Err(e) => Err(e),
+    }
+}
+
+fn gnss_diagnostics(p: &Path, st: &ParseStats, fixes: &[trasse_core::stream::GnssFix]) -> StreamDiagnostics {
+    let all: Vec<f64> = fixes.iter().map(|f| f.time_s).collect();
+    let fixed: Vec<f64> = fixes.iter().filter(|f| f.quality != FixQuality::NoFix).map(|f| f.time_s).collect();
+    let mut sd = StreamDiagnostics::from_times(Some(p), st, all.iter().copied());
+    if let Some(median) = crate::diagnostics::median_interval(&all) {
+        let (g, longest) = crate::diagnostics::gaps(&fixed, median);
+        // No-fix epochs at either end are gaps too (nothing bridges them).
+        let lead = fixed.first().map_or(0.0, |f| f - all[0]);
+        let trail = fixed.last().map_or(0.0, |l| all[all.len() - 1] - l);
+        let ends: Vec<f64> =
+            [lead, trail].into_iter().filter(|d| *d > crate::diagnostics::GAP_FACTOR * median).collect();
+        sd.gaps = g + ends.len() as u64;
+        sd.longest_gap_s = ends.into_iter().chain(longest).reduce(f64::max);
+        if fixed.is_empty() {
+            sd.gaps = 1;
+            sd.longest_gap_s = Some(all[all.len() - 1] - all[0]);
+        }
+    }
+    sd.no_fix_epochs = Some((all.len() - fixed.len()) as u64);
+    sd
+}
+
+fn import_comma(dir: &Path, options: &ImportOptions) -> Result<ImportedDrive> {
+    let seg = comma2k19::import_segment(dir, options)?;
+    let s = seg.streams;
+    let mut d = DriveDiagnostics {
+        drive_id: s.drive_id.clone(),
+        gps_week: s.gps_week,
+        layout: "comma2k19".into(),
+        van_profile: Some(format!("built in: {}", seg.van.vehicle.name)),
+        warnings: vec![format!(
+            "comma2k19: ABS counters synthesised from CAN wheel speeds at {} m per pulse; IMU and wheel times \
+             from the boot→GPS fit of global_pose",
+            comma2k19::PULSE_M
+        )],
+        ..Default::default()
+    };
+    let (p, st) = &seg.abs;
+    let pulses = unwrap_counters(&s.abs, comma2k19::COUNTER_MODULUS)?;
+    let mut sd = StreamDiagnostics::from_times(Some(p), st, s.abs.iter().map(|r| r.time_s));
+    let w = pulses.wraps;
+    sd.counter_wraps = Some(WheelCounts { fr: w[0], fl: w[1], br: w[2], bl: w[3] });
+    sd.stationary = Some(stationary_periods(&s.abs, &pulses));
+    d.streams.abs = sd;
+    let (p, st) = &seg.imu;
+    d.streams.imu = StreamDiagnostics::from_times(Some(p), st, s.imu.iter().map(|x| x.time_s));
+    d.streams.imu.time_fit = Some(seg.clock.clone());
+    let (p, st) = &seg.gnss;
+    d.streams.gnss = gnss_diagnostics(p, st, &s.gnss);
+    let (p, st) = &seg.reference;
+    d.streams.reference = StreamDiagnostics::from_times(Some(p), st, s.reference.iter().map(|r| r.time_s));
+    let files = DriveFiles {
+        abs: Some(seg.abs.0.clone()),
+        imu: Some(seg.imu.0.clone()),
+        reference: Some(seg.reference.0.clone()),
+        gnss: Some(seg.gnss.0.clone()),
+        ..Default::default()
+    };
+    Ok(ImportedDrive {
+        dir: dir.to_path_buf(),
+        streams: s,
+        van: seg.van,
+        van_path: None,
+        manifest: None,
+        files,
+        crs: None,
+        imu_time_fit: Some(seg.clock),
+        diagnostics: d,
+    })
+}

@@ -1,0 +1,637 @@
+//! Least squares on the positions: Levenberg–Marquardt over a [`Chain`], each step
+//! solved exactly in O(n + K) by a backward Riccati recursion (the chain is a
+//! discrete-time system `xₖ₊₁ = f(xₖ, uₖ)` whose stage costs are the squared
+//! orthogonal distances of the points on piece `k`), and the marginal covariance of
+//! every piece's parameters from the same structure (forward information and backward
+//! value-function Hessians, i.e. a Rauch–Tung–Striebel smoother over the pieces).
+
+use crate::chain::{Chain, Moments, State, ZVec, NU, NX, NZ};
+use nalgebra::{SMatrix, SVector};
+
+/// Observed points (grid frame relative to the origin of the series).
+#[derive(Debug, Clone, Copy)]
+pub struct Points<'a> {
+    /// Easting, m.
+    pub e: &'a [f64],
+    /// Northing, m.
+    pub n: &'a [f64],
+    /// `1/σ` per point, 1/m.
+    pub inv_sigma: &'a [f64],
+}
+
+/// How the ends of a (sub-)chain are held.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Setup {
+    /// The first point is the chain start: both its coordinates are residuals.
+    pub anchor_first: bool,
+    /// The last point is the chain end: both its coordinates are residuals.
+    pub anchor_last: bool,
+    /// Weak prior `(E, N, σ)` on the start position (windows, whose start is free).
+    pub start_prior: Option<(f64, f64, f64)>,
+    /// Whether the curvature bias `b` is estimated.
+    pub free_bias: bool,
+    /// Whether the start curvature is free (clothoid or arc first).
+    pub free_start_kappa: bool,
+    /// Whether the start pose is held (a window continuing a fitted chain).
+    pub fixed_start: bool,
+}
+
+/// Quadratic model of one stage: `H = JᵀJ`, `g = Jᵀr`, end-state Jacobian `F`.
+#[derive(Debug, Clone)]
+pub struct Stage {
+    /// Gauss–Newton Hessian over `z = (x, u)`.
+    pub h: SMatrix<f64, NZ, NZ>,
+    /// Gradient.
+    pub g: ZVec,
+    /// `∂xₖ₊₁/∂z`.
+    pub f: SMatrix<f64, NX, NZ>,
+    /// Whether the second control is free.
+    pub has_kappa: bool,
+    /// Weighted squared residuals of this stage.
+    pub cost: f64,
+    /// Points on this piece.
+    pub points: usize,
+    /// Sum of squared unweighted orthogonal distances, m².
+    pub sum_sq_m2: f64,
+}
+
+/// Result of one evaluation.
+#[derive(Debug, Clone)]
+pub struct Eval {
+    /// Σ r².
+    pub cost: f64,
+    /// Number of residuals.
+    pub residuals: usize,
+    /// Per piece.
+    pub stages: Vec<Stage>,
+}
+
+/// Largest foot-point correction per evaluation, m.
+const MAX_FOOT_STEP_M: f64 = 50.0;
+/// Initial trust region: largest move of a piece boundary per step, m.
+const INITIAL_TRUST_M: f64 = 50.0;
+/// Shortest piece length the fit may produce, m.
+pub const MIN_LENGTH_M: f64 = 0.05;
+
+/// Scales of `z` that make the normal equations well conditioned (m, m, rad/1000, …).
+const SZ: [f64; NZ] = [1.0, 1.0, 1e-3, 1e-5, 1e-6, 1.0, 1e-5];
+
+/// Residuals, foot points and (optionally) stage quadratics. `idx` are the point
+/// indices in drive order, `feet` their chain stations (updated by one Newton step
+/// towards the foot of the perpendicular, `δ = (P−X)·t / (1 − κ·y)`).
+pub fn evaluate(chain: &mut Chain, pts: &Points, idx: &[usize], feet: &mut [f64], setup: &Setup) -> Eval {
+    let xs = chain.propagate();
+    let sta = chain.stations();
+    let k_n = chain.pieces.len();
+    let total = chain.length_m();
+    let m = idx.len();
+    // Counting sort of the points by piece (stable: drive order within a piece).
+    let piece_of = |s: f64| sta.partition_point(|&v| v <= s).saturating_sub(1).min(k_n - 1);
+    let mut owner = vec![0usize; m];
+    let mut counts = vec![0usize; k_n + 1];
+    for j in 0..m {
+        let k = if setup.anchor_first && j == 0 {
+            0
+        } else if setup.anchor_last && j + 1 == m {
+            k_n - 1
+        } else {
+            piece_of(feet[j])
+        };
+        owner[j] = k;
+        counts[k + 1] += 1;
+    }
+    for k in 0..k_n {
+        counts[k + 1] += counts[k];
+    }
+    let mut order = vec![0usize; m];
+    let mut fill = counts.clone();
+    for j in 0..m {
+        order[fill[owner[j]]] = j;
+        fill[owner[j]] += 1;
+    }
+    let mut stages = Vec::with_capacity(k_n);
+    let (mut cost, mut residuals) = (0.0, 0usize);
+    for k in 0..k_n {
+        let x = xs[k];
+        let law = chain.law(k, &x);
+        let l = chain.pieces[k].length_m;
+        let mut mo = Moments::new(x[2], law);
+        let mut st = Stage {
+            h: SMatrix::zeros(),
+            g: ZVec::zeros(),
+            f: SMatrix::zeros(),
+            has_kappa: law.has_kappa,
+            cost: 0.0,
+            points: 0,
+            sum_sq_m2: 0.0,
+        };
+        if k == 0 {
+            if let Some((e0, n0, s)) = setup.start_prior {
+                for (r, (val, refv)) in [(0usize, (x[0], e0)), (1, (x[1], n0))] {
+                    let res = (val - refv) / s;
+                    let mut jr = ZVec::zeros();
+                    jr[r] = 1.0 / s;
+                    st.h += jr * jr.transpose();
+                    st.g += jr * res;
+                    st.cost += res * res;
+                }
+            }
+        }
+        for &j in &order[counts[k]..counts[k + 1]] {
+            let i = idx[j];
+            let (pe, pn, w) = (pts.e[i], pts.n[i], pts.inv_sigma[i]);
+            let anchor_end = setup.anchor_last && j + 1 == m;
+            if (setup.anchor_first && j == 0) || anchor_end {
+                // Both coordinates against the chain's start or end point.
+                let v = if anchor_end { l } else { 0.0 };
+                mo.advance(v);
+                let mut pj = mo.position_jacobian();
+                if anchor_end {
+                    let (s, c) = mo.theta(v).sin_cos();
+                    pj[(0, NX)] += s;
+                    pj[(1, NX)] += c;
+                }
+                let d = [pe - (x[0] + mo.d[0]), pn - (x[1] + mo.d[1])];
+                for r in 0..2 {
+                    let res = d[r] * w;
+                    let jr: ZVec = pj.row(r).transpose() * (-w);
+                    st.h += jr * jr.transpose();
+                    st.g += jr * res;
+                    st.cost += res * res;
+                    st.sum_sq_m2 += d[r] * d[r];
+                }
+                residuals += 2;
+                st.points += 1;
+                feet[j] = sta[k] + v;
+                continue;
+            }
+            let mut v = feet[j] - sta[k];
+            mo.advance(v);
+            let (s, c) = mo.sin_cos();
+            let d = [pe - (x[0] + mo.d[0]), pn - (x[1] + mo.d[1])];
+            let along = d[0] * s + d[1] * c;
+            let lat = -d[0] * c + d[1] * s;
+            let denom = 1.0 - mo.kappa(v) * lat;
+            let step = if denom > 0.2 { along / denom } else { along };
+            v += step.clamp(-MAX_FOOT_STEP_M, MAX_FOOT_STEP_M);
+            mo.advance(v);
+            if step.abs() > 0.5 {
+                // Far from the foot (the geometry moved): one more Newton step.
+                let (s, c) = mo.sin_cos();
+                let d = [pe - (x[0] + mo.d[0]), pn - (x[1] + mo.d[1])];
+                let along = d[0] * s + d[1] * c;
+                let denom = 1.0 - mo.kappa(v) * (-d[0] * c + d[1] * s);
+                let step = if denom > 0.2 { along / denom } else { along };
+                v += step.clamp(-MAX_FOOT_STEP_M, MAX_FOOT_STEP_M);
+                mo.advance(v);
+            }
+            let (s, c) = mo.sin_cos();
+            let d = [pe - (x[0] + mo.d[0]), pn - (x[1] + mo.d[1])];
+            let nl = [-c, s];
+            let lat = d[0] * nl[0] + d[1] * nl[1];
+            let res = lat * w;
+            let pj = mo.position_jacobian();
+            let jr: ZVec = (pj.row(0).transpose() * nl[0] + pj.row(1).transpose() * nl[1]) * (-w);
+            st.h += jr * jr.transpose();
+            st.g += jr * res;
+            st.cost += res * res;
+            st.sum_sq_m2 += lat * lat;
+            st.points += 1;
+            residuals += 1;
+            feet[j] = sta[k] + v;
+        }
+        mo.advance(l);
+        st.f = mo.end_jacobian();
+        cost += st.cost;
+        stages.push(st);
+    }
+    let _ = total;
+    Eval { cost, residuals, stages }
+}
+
+/// Which start-state components are free.
+fn free_start(setup: &Setup) -> [bool; NX] {
+    let pose = !setup.fixed_start;
+    [pose, pose, pose, setup.free_start_kappa, setup.free_bias]
+}
+
+type Mx = SMatrix<f64, NX, NX>;
+type Mu = SMatrix<f64, NU, NU>;
+
+/// Scaled blocks of a stage.
+fn scaled(st: &Stage) -> (SMatrix<f64, NZ, NZ>, ZVec, SMatrix<f64, NX, NZ>) {
+    let s = SVector::<f64, NZ>::from_column_slice(&SZ);
+    let h = SMatrix::<f64, NZ, NZ>::from_fn(|r, c| st.h[(r, c)] * s[r] * s[c]);
+    let g = ZVec::from_fn(|r, _| st.g[r] * s[r]);
+    let f = SMatrix::<f64, NX, NZ>::from_fn(|r, c| st.f[(r, c)] * s[c] / s[r]);
+    (h, g, f)
+}
+
+/// A step of the chain parameters and its quadratic model.
+#[derive(Debug, Clone)]
+pub struct Step {
+    /// Change of the start state.
+    pub dx0: State,
+    /// Change of every piece's controls.
+    pub du: Vec<[f64; NU]>,
+    /// `gᵀδ` of the undamped model.
+    pub linear: f64,
+    /// `δᵀHδ` of the undamped model.
+    pub quadratic: f64,
+    /// Largest displacement of a piece boundary, m.
+    pub max_shift_m: f64,
+}
+
+impl Step {
+    /// Predicted cost reduction of `α·δ`: `−(2α·gᵀδ + α²·δᵀHδ)` (the cost is `Σr²`).
+    pub fn predicted(&self, alpha: f64) -> f64 {
+        -(2.0 * alpha * self.linear + alpha * alpha * self.quadratic)
+    }
+}
+
+/// One Gauss–Newton/LM step minimising the quadratic model plus `μ·diag` damping on
+/// the free variables. `None` when a block is singular.
+pub fn solve_step(stages: &[Stage], setup: &Setup, mu: f64) -> Option<Step> {
+    let k_n = stages.len();
+    let mut p = Mx::zeros();
+    let mut q = SVector::<f64, NX>::zeros();
+    let mut gains: Vec<(SMatrix<f64, NU, NX>, SVector<f64, NU>)> = Vec::with_capacity(k_n);
+    let mut fs = Vec::with_capacity(k_n);
+    for st in stages.iter().rev() {
+        let (h, g, f) = scaled(st);
+        let a: Mx = f.fixed_view::<NX, NX>(0, 0).into_owned();
+        let b: SMatrix<f64, NX, NU> = f.fixed_view::<NX, NU>(0, NX).into_owned();
+        let qxx = h.fixed_view::<NX, NX>(0, 0) + a.transpose() * p * a;
+        let mut qux: SMatrix<f64, NU, NX> = h.fixed_view::<NU, NX>(NX, 0) + b.transpose() * p * a;
+        let mut quu: Mu = h.fixed_view::<NU, NU>(NX, NX) + b.transpose() * p * b;
+        let qx = g.fixed_view::<NX, 1>(0, 0) + a.transpose() * q;
+        let mut qu: SVector<f64, NU> = g.fixed_view::<NU, 1>(NX, 0) + b.transpose() * q;
+        if !st.has_kappa {
+            qux.row_mut(1).fill(0.0);
+            quu.row_mut(1).fill(0.0);
+            quu.column_mut(1).fill(0.0);
+            quu[(1, 1)] = 1.0;
+            qu[1] = 0.0;
+        }
+        // Marquardt scaling plus a Levenberg term, so that parameters the data barely
+        // see (a piece shorter than the point spacing) cannot take huge steps.
+        for i in 0..NU {
+            quu[(i, i)] += mu * (quu[(i, i)] + 1.0);
+        }
+        let inv = quu.try_inverse()?;
+        let kk = -inv * qux;
+        let kv = -inv * qu;
+        p = qxx + qux.transpose() * kk;
+        p = 0.5 * (p + p.transpose());
+        q = qx + qux.transpose() * kv;
+        gains.push((kk, kv));
+        fs.push((a, b));
+    }
+    gains.reverse();
+    fs.reverse();
+    let free = free_start(setup);
+    let mut m = p;
+    let mut rhs = -q;
+    for i in 0..NX {
+        if free[i] {
+            m[(i, i)] += mu * (m[(i, i)] + 1.0);
+        } else {
+            m.row_mut(i).fill(0.0);
+            m.column_mut(i).fill(0.0);
+            m[(i, i)] = 1.0;
+            rhs[i] = 0.0;
+        }
+    }
+    let mut dx = m.try_inverse()? * rhs;
+    let dx0 = State::from_fn(|r, _| dx[r] * SZ[r]);
+    let mut du = Vec::with_capacity(k_n);
+    let (mut linear, mut quadratic, mut max_shift_m) = (0.0, 0.0, dx[0].hypot(dx[1]));
+    for (((kk, kv), (a, b)), st) in gains.iter().zip(&fs).zip(stages) {
+        let u = kv + kk * dx;
+        du.push([u[0] * SZ[NX], u[1] * SZ[NX + 1]]);
+        let (h, g, _) = scaled(st);
+        let z = ZVec::from_fn(|r, _| if r < NX { dx[r] } else { u[r - NX] });
+        linear += g.dot(&z);
+        quadratic += z.dot(&(h * z));
+        dx = a * dx + b * u;
+        max_shift_m = max_shift_m.max(dx[0].hypot(dx[1]));
+    }
+    Some(Step { dx0, du, linear, quadratic, max_shift_m })
+}
+
+/// Largest fraction of a step that stays within a trust region: no piece boundary
+/// moves by more than `radius_m` (beyond what the model predicted well, the foot
+/// points, and with them the orthogonal distances, change faster than the linear
+/// model knows), lengths change by at most half + 5 m, curvatures by half + 2e-4 1/m.
+fn step_limit(chain: &Chain, step: &Step, radius_m: f64) -> f64 {
+    let mut ratio: f64 = step.max_shift_m / radius_m;
+    for (p, d) in chain.pieces.iter().zip(&step.du) {
+        ratio =
+            ratio.max(d[0].abs() / (0.5 * p.length_m + 5.0)).max(d[1].abs() / (0.5 * p.kappa.abs() + 2e-4));
+    }
+    if ratio > 1.0 {
+        1.0 / ratio
+    } else {
+        1.0
+    }
+}
+
+/// Applies `α` times a step to a chain (lengths kept ≥ [`MIN_LENGTH_M`]).
+pub fn apply_step(chain: &mut Chain, step: &Step, alpha: f64, setup: &Setup, stages: &[Stage]) {
+    let free = free_start(setup);
+    for i in 0..NX {
+        if free[i] {
+            chain.start[i] += alpha * step.dx0[i];
+        }
+    }
+    for (k, d) in step.du.iter().enumerate() {
+        let p = &mut chain.pieces[k];
+        p.length_m = (p.length_m + alpha * d[0]).max(MIN_LENGTH_M);
+        if stages[k].has_kappa {
+            p.kappa += alpha * d[1];
+        }
+    }
+}
+
+/// Outcome of a fit.
+#[derive(Debug, Clone)]
+pub struct FitOutcome {
+    /// The last evaluation (at the returned parameters).
+    pub eval: Eval,
+    /// LM iterations taken.
+    pub iterations: usize,
+}
+
+/// Levenberg–Marquardt until the cost stops falling by more than `1e-10` relative.
+pub fn fit(
+    chain: &mut Chain,
+    pts: &Points,
+    idx: &[usize],
+    feet: &mut [f64],
+    setup: &Setup,
+    max_iter: usize,
+) -> FitOutcome {
+    // Foot points converge by themselves: one more evaluation before the first step.
+    evaluate(chain, pts, idx, feet, setup);
+    let mut eval = evaluate(chain, pts, idx, feet, setup);
+    // Levenberg–Marquardt with Nielsen's damping update (Madsen, Nielsen & Tingleff 2004).
+    let mut mu = 1e-4;
+    let mut nu = 2.0;
+    let mut iterations = 0;
+    let mut radius = INITIAL_TRUST_M;
+    let mut damping_rounds = 0;
+    let trace = std::env::var("TRASSE_DEBUG_LM").is_ok();
+    while iterations < max_iter {
+        iterations += 1;
+        let Some(step) = solve_step(&eval.stages, setup, mu) else {
+            mu *= 10.0;
+            if mu > 1e8 {
+                break;
+            }
+            continue;
+        };
+        let alpha = step_limit(chain, &step, radius);
+        if alpha < 0.1 && mu < 1e6 && damping_rounds < 30 {
+            // Far outside the trust region: damp more instead of cutting every component.
+            mu *= 4.0;
+            damping_rounds += 1;
+            iterations -= 1;
+            continue;
+        }
+        let predicted = step.predicted(alpha);
+        let mut trial = chain.clone();
+        apply_step(&mut trial, &step, alpha, setup, &eval.stages);
+        let mut trial_feet = feet.to_vec();
+        let te = evaluate(&mut trial, pts, idx, &mut trial_feet, setup);
+        let gain = eval.cost - te.cost;
+        let rho = if predicted > 0.0 { gain / predicted } else { -1.0 };
+        if trace {
+            eprintln!(
+                "  LM {iterations}: cost {:.6e} → {:.6e} μ {mu:.1e} α {alpha:.2} ρ {rho:.2} ({} pieces)",
+                eval.cost,
+                te.cost,
+                chain.pieces.len()
+            );
+        }
+        let shift = alpha * step.max_shift_m;
+        if rho > 0.75 {
+            radius = radius.max(3.0 * shift).min(2000.0);
+        } else if rho < 0.25 {
+            radius = (0.5 * shift).max(0.5);
+        }
+        if te.cost.is_finite() && gain >= 0.0 {
+            *chain = trial;
+            feet.copy_from_slice(&trial_feet);
+            eval = te;
+            mu *= (1.0 / 3.0f64).max(1.0 - (2.0 * rho.clamp(0.0, 1.0) - 1.0).powi(3));
+            mu = mu.max(1e-12);
+            nu = 2.0;
+            if gain <= 1e-7 * eval.cost + 1e-14 || predicted <= 1e-9 * eval.cost {
+                break;
+            }
+        } else {
+            mu *= nu;
+            nu *= 2.0;
+            if mu > 1e8 {
+                break;
+            }
+        }
+    }
+    FitOutcome { eval, iterations }
+}
+
+/// Marginal covariance of every stage's `z = (xₖ, uₖ)` (unscaled), for unit-weight
+/// residuals (multiply by σ̂² when the weights were relative).
+///
+/// The backward Riccati pass is a sequence of Schur complements: it leaves the
+/// marginal precision `P₀` of the start state and the conditionals
+/// `uₖ | xₖ ~ N(Kₖ·xₖ + kₖ, Q_uu,ₖ⁻¹)` (the future marginalised). Running them forward,
+/// `Σ_u = Q_uu⁻¹ + K·Σₓ·Kᵀ`, `Σ_xu = Σₓ·Kᵀ`, `Σₓ,ₖ₊₁ = Fₖ·Cov(zₖ)·Fₖᵀ`, gives the exact
+/// marginals without ever inverting the (singular) information of a partial chain.
+pub fn covariances(stages: &[Stage], setup: &Setup) -> Vec<SMatrix<f64, NZ, NZ>> {
+    let k_n = stages.len();
+    let mut p = Mx::zeros();
+    let mut conds: Vec<(SMatrix<f64, NU, NX>, Mu)> = Vec::with_capacity(k_n);
+    let mut fs = Vec::with_capacity(k_n);
+    for st in stages.iter().rev() {
+        let (h, _, f) = scaled(st);
+        let a: Mx = f.fixed_view::<NX, NX>(0, 0).into_owned();
+        let b: SMatrix<f64, NX, NU> = f.fixed_view::<NX, NU>(0, NX).into_owned();
+        let qxx = h.fixed_view::<NX, NX>(0, 0) + a.transpose() * p * a;
+        let mut qux: SMatrix<f64, NU, NX> = h.fixed_view::<NU, NX>(NX, 0) + b.transpose() * p * a;
+        let mut quu: Mu = h.fixed_view::<NU, NU>(NX, NX) + b.transpose() * p * b;
+        if !st.has_kappa {
+            qux.row_mut(1).fill(0.0);
+            quu.row_mut(1).fill(0.0);
+            quu.column_mut(1).fill(0.0);
+            quu[(1, 1)] = 1.0;
+        }
+        let inv = quu
+            .try_inverse()
+            .or_else(|| (quu + Mu::identity() * 1e-9 * (1.0 + quu.trace())).try_inverse())
+            .unwrap_or_else(Mu::zeros);
+        let kk = -inv * qux;
+        p = qxx + qux.transpose() * kk;
+        p = 0.5 * (p + p.transpose());
+        let mut cu = inv;
+        if !st.has_kappa {
+            cu.row_mut(1).fill(0.0);
+            cu.column_mut(1).fill(0.0);
+        }
+        conds.push((kk, cu));
+        fs.push(f);
+    }
+    conds.reverse();
+    fs.reverse();
+    // Start-state covariance: P₀ restricted to the free components.
+    let free = free_start(setup);
+    let mut m = p;
+    for i in 0..NX {
+        if !free[i] {
+            m.row_mut(i).fill(0.0);
+            m.column_mut(i).fill(0.0);
+            m[(i, i)] = 1.0;
+        }
+    }
+    let mut sx = m.try_inverse().unwrap_or_else(Mx::zeros);
+    for i in 0..NX {
+        if !free[i] {
+            sx.row_mut(i).fill(0.0);
+            sx.column_mut(i).fill(0.0);
+        }
+    }
+    let mut out = Vec::with_capacity(k_n);
+    for ((kk, cu), f) in conds.iter().zip(&fs) {
+        let sxu = sx * kk.transpose();
+        let su = cu + kk * sx * kk.transpose();
+        let mut cz = SMatrix::<f64, NZ, NZ>::zeros();
+        cz.fixed_view_mut::<NX, NX>(0, 0).copy_from(&sx);
+        cz.fixed_view_mut::<NX, NU>(0, NX).copy_from(&sxu);
+        cz.fixed_view_mut::<NU, NX>(NX, 0).copy_from(&sxu.transpose());
+        cz.fixed_view_mut::<NU, NU>(NX, NX).copy_from(&su);
+        out.push(SMatrix::<f64, NZ, NZ>::from_fn(|r, c| cz[(r, c)] * SZ[r] * SZ[c]));
+        sx = f * cz * f.transpose();
+        sx = 0.5 * (sx + sx.transpose());
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::chain::{Piece, XK};
+    use trasse_core::ElementKind;
+
+    fn truth() -> Chain {
+        let k = 1.0 / 400.0;
+        Chain {
+            start: State::new(10.0, 20.0, 0.4, 0.0, 0.0),
+            pieces: vec![
+                Piece { kind: ElementKind::Line, length_m: 300.0, kappa: 0.0 },
+                Piece { kind: ElementKind::Clothoid, length_m: 120.0, kappa: k },
+                Piece { kind: ElementKind::Arc, length_m: 250.0, kappa: k },
+                Piece { kind: ElementKind::Clothoid, length_m: 100.0, kappa: -0.6 * k },
+                Piece { kind: ElementKind::Arc, length_m: 200.0, kappa: -0.6 * k },
+                Piece { kind: ElementKind::Line, length_m: 200.0, kappa: 0.0 },
+            ],
+        }
+    }
+
+    /// Points every `step` m along a chain.
+    fn sample(c: &Chain, step: f64) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
+        let mut c = c.clone();
+        let xs = c.propagate();
+        let sta = c.stations();
+        let total = c.length_m();
+        let (mut e, mut n, mut s) = (vec![], vec![], vec![]);
+        let mut k = 0;
+        let mut u = 0.0;
+        while u <= total + 1e-9 {
+            while k + 1 < c.pieces.len() && u >= sta[k + 1] {
+                k += 1;
+            }
+            let mut m = Moments::new(xs[k][2], c.law(k, &xs[k]));
+            m.advance(u - sta[k]);
+            e.push(xs[k][0] + m.d[0]);
+            n.push(xs[k][1] + m.d[1]);
+            s.push(u);
+            u += step;
+        }
+        (e, n, s)
+    }
+
+    #[test]
+    fn recovers_a_perturbed_chain_exactly_with_sigmas() {
+        let t = truth();
+        let (e, n, s) = sample(&t, 2.0);
+        let w = vec![1.0 / 0.01; e.len()];
+        let pts = Points { e: &e, n: &n, inv_sigma: &w };
+        let mut c = t.clone();
+        c.start[2] += 0.003;
+        for (i, p) in c.pieces.iter_mut().enumerate() {
+            p.length_m *= 1.0 + 0.03 * ((i as f64) - 2.5) / 2.5;
+            p.kappa *= 1.02;
+        }
+        let idx: Vec<usize> = (0..e.len()).collect();
+        let mut feet = s.clone();
+        let setup = Setup {
+            anchor_first: true,
+            anchor_last: true,
+            start_prior: None,
+            free_bias: false,
+            free_start_kappa: false,
+            fixed_start: false,
+        };
+        let out = fit(&mut c, &pts, &idx, &mut feet, &setup, 50);
+        assert!(out.eval.cost < 1e-12, "cost {} after {} iterations", out.eval.cost, out.iterations);
+        for (a, b) in c.pieces.iter().zip(&t.pieces) {
+            assert!((a.length_m - b.length_m).abs() < 1e-5, "{a:?} vs {b:?}");
+            assert!((a.kappa - b.kappa).abs() < 1e-10, "{a:?} vs {b:?}");
+        }
+        // σ's: compare with the dense normal matrix Σ Tₖᵀ Hₖ Tₖ of the chain
+        // parameters p = (E, N, θ, then L and active κ̂ per piece), Tₖ = ∂zₖ/∂p.
+        let cov = covariances(&out.eval.stages, &setup);
+        let mut cols = vec![];
+        for (k, st) in out.eval.stages.iter().enumerate() {
+            cols.push((k, 0));
+            if st.has_kappa {
+                cols.push((k, 1));
+            }
+        }
+        let np = 3 + cols.len();
+        let mut normal = nalgebra::DMatrix::<f64>::zeros(np, np);
+        let mut tx = nalgebra::DMatrix::<f64>::zeros(NX, np);
+        for i in 0..3 {
+            tx[(i, i)] = 1.0;
+        }
+        for (k, st) in out.eval.stages.iter().enumerate() {
+            let mut tz = nalgebra::DMatrix::<f64>::zeros(NZ, np);
+            tz.rows_mut(0, NX).copy_from(&tx);
+            for (c, &(kk, u)) in cols.iter().enumerate() {
+                if kk == k {
+                    tz[(NX + u, 3 + c)] = 1.0;
+                }
+            }
+            let h = nalgebra::DMatrix::from_fn(NZ, NZ, |r, c| st.h[(r, c)]);
+            normal += tz.transpose() * h * &tz;
+            let f = nalgebra::DMatrix::from_fn(NX, NZ, |r, c| st.f[(r, c)]);
+            tx = f * tz;
+        }
+        let dense = normal.try_inverse().unwrap();
+        let c_l2 = 3 + cols.iter().position(|&c| c == (2, 0)).unwrap();
+        let c_k1 = 3 + cols.iter().position(|&c| c == (1, 1)).unwrap();
+        let sig_l2 = cov[2][(NX, NX)].sqrt();
+        let sig_k2 = cov[2][(XK, XK)].sqrt();
+        assert!(
+            (sig_l2 / dense[(c_l2, c_l2)].sqrt() - 1.0).abs() < 1e-4,
+            "σ(L) {sig_l2} vs {}",
+            dense[(c_l2, c_l2)].sqrt()
+        );
+        assert!(
+            (sig_k2 / dense[(c_k1, c_k1)].sqrt() - 1.0).abs() < 1e-4,
+            "σ(κ) {sig_k2} vs {}",
+            dense[(c_k1, c_k1)].sqrt()
+        );
+        assert!(sig_l2 < 0.5 && sig_k2 < 1e-6);
+    }
+}

@@ -1,0 +1,192 @@
+//! # trasse-recover: from a position time series to road design elements
+//!
+//! Recovers the horizontal alignment (tangents, circular arcs, clothoids) and the
+//! vertical profile (grades, parabolic vertical curves) from positions along a road —
+//! a georeferenced trajectory, a GNSS track, or plain `(E, N[, h])` series — following
+//! Ogonda (2009) ch. 4–5 and appendix 3, and going further where the thesis stopped
+//! (it "did not achieve a clearly defined geometric sequence" on real data, ch. 7):
+//!
+//! 1. **Clean-up and arc length** ([`arclength`], eq. 4.66–4.72): stops (speed ≈ 0,
+//!    duplicated positions) collapse to one weighted point; stations are the arc
+//!    length of the fitted curve.
+//! 2. **Splines** ([`spline`]): not-a-knot interpolation (table 4.3, eq. 4.45–4.50) or
+//!    the Reinsch smoothing spline with λ from the measurement σ or from generalised
+//!    cross-validation; both O(n) by banded solves ([`banded`]).
+//! 3. **Curvature and heading** ([`curvature`], eq. 4.61).
+//! 4. **Segmentation** ([`segment`]): the curvature diagram split into line / arc /
+//!    clothoid pieces by exact penalised least squares (BIC, PELT dynamic programming).
+//! 5. **Least squares on the positions** ([`chain`], [`fit`]): all element parameters
+//!    together (start pose, lengths, arc and junction curvatures; G1 everywhere, G2
+//!    where clothoids join), orthogonal distances, Levenberg–Marquardt with each step
+//!    solved exactly in O(n) by a Riccati recursion, σ of every parameter.
+//! 6. **Model selection on the positions** ([`select`]): clothoids that collapse
+//!    become curvature jumps, arcs that are not curved become tangents, neighbours
+//!    merge, transitions appear at jumps — each by ΔBIC of a local refit.
+//! 7. **Vertical profile** ([`profile`]) and **design checks** ([`design`], RAS-L
+//!    table `schemas/design-speed-ras-l.toml`).
+//!
+//! Entry points: [`recover`] for a [`Trajectory`], [`recover_points`] for plain series.
+//! The result is the core [`Alignment`] model (with [`trasse_core::ElementQuality`] σ's
+//! and residual RMS per element) plus the observed and fitted curvature series.
+
+// Banded solvers and quadrature read best with explicit indices.
+#![allow(clippy::needless_range_loop)]
+
+pub mod arclength;
+pub mod banded;
+pub mod chain;
+pub mod curvature;
+pub mod design;
+pub mod fit;
+pub mod profile;
+mod recover;
+pub mod segment;
+pub mod select;
+pub mod spline;
+
+use trasse_core::registry::CurvatureSample;
+use trasse_core::{Alignment, Result, Trajectory, TrajectorySource};
+
+/// How the positions are smoothed before curvature is taken.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Smoothing {
+    /// σ unknown: generalised cross-validation.
+    Gcv,
+    /// Every position has this σ (m): the unbiased-risk λ for it.
+    SigmaM(f64),
+    /// The trajectory's per-epoch σ where given, else GCV.
+    FromTrajectory,
+    /// No smoothing: the not-a-knot interpolating spline (exact data, thesis §5.2).
+    Interpolate,
+}
+
+/// Whether a global curvature bias (a gyro heading drift, dead reckoning) is fitted.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum HeadingBias {
+    /// Never.
+    Off,
+    /// Always: tangents then carry the bias, which is removed from the result.
+    Estimate,
+    /// For dead-reckoned trajectories only (every epoch's source `dr`).
+    Auto,
+}
+
+/// Options of [`recover`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct RecoverOptions {
+    /// Name of the recovered alignment.
+    pub name: String,
+    /// Station of the first point, m.
+    pub sta_start_m: f64,
+    /// Smoothing of the positions.
+    pub smoothing: Smoothing,
+    /// Heading-bias estimation.
+    pub heading_bias: HeadingBias,
+    /// Design speed for the element checks, km/h (`None`: no checks).
+    pub design_speed_kmh: Option<f64>,
+    /// Shortest element the segmentation proposes and selection keeps unquestioned, m.
+    pub min_element_m: f64,
+    /// Multiplier of the BIC penalty in the curvature segmentation.
+    pub penalty_scale: f64,
+    /// Consecutive epochs closer than this merge (stops), m.
+    pub min_step_m: f64,
+    /// Epochs slower than this merge with their stop, m/s.
+    pub stop_speed_mps: f64,
+    /// Levenberg–Marquardt iterations per fit.
+    pub max_iterations: usize,
+    /// Passes of model selection.
+    pub selection_passes: usize,
+}
+
+impl Default for RecoverOptions {
+    fn default() -> Self {
+        RecoverOptions {
+            name: "recovered".into(),
+            sta_start_m: 0.0,
+            smoothing: Smoothing::FromTrajectory,
+            heading_bias: HeadingBias::Auto,
+            design_speed_kmh: None,
+            min_element_m: 12.0,
+            penalty_scale: 1.0,
+            min_step_m: 0.05,
+            stop_speed_mps: 0.2,
+            max_iterations: 40,
+            selection_passes: 8,
+        }
+    }
+}
+
+/// What [`recover`] found.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Recovery {
+    /// The recovered alignment (elements with σ's and residual RMS, profile when heights were given).
+    pub alignment: Alignment,
+    /// Observed (bias removed) and fitted curvature at every point used.
+    pub curvature: Vec<CurvatureSample>,
+    /// Estimated curvature bias and its σ, 1/m (when estimated).
+    pub heading_bias_per_m: Option<(f64, f64)>,
+    /// RMS of the orthogonal position residuals, m.
+    pub residual_rms_m: f64,
+    /// A-posteriori σ of unit weight (≈ 1 when the given σ's were right).
+    pub sigma0: f64,
+    /// Smoothing parameter used (0 for interpolation).
+    pub smoothing_lambda: f64,
+    /// Equivalent kernel width of the smoothing, m.
+    pub smoothing_bandwidth_m: f64,
+    /// Points after merging stops.
+    pub points_used: usize,
+    /// LM iterations of the final fit.
+    pub iterations: usize,
+}
+
+/// Recovers the alignment of a trajectory (grid coordinates of its CRS).
+pub fn recover(trajectory: &Trajectory, options: &RecoverOptions) -> Result<Recovery> {
+    let ep = &trajectory.epochs;
+    let e: Vec<f64> = ep.iter().map(|x| x.easting_m).collect();
+    let n: Vec<f64> = ep.iter().map(|x| x.northing_m).collect();
+    let h: Vec<f64> = ep.iter().map(|x| x.height_m).collect();
+    let sigma: Vec<f64> = ep
+        .iter()
+        .map(|x| {
+            let (a, b) = (x.sigma_e_m, x.sigma_n_m);
+            match (a.is_finite(), b.is_finite()) {
+                (true, true) => ((a * a + b * b) / 2.0).sqrt(),
+                (true, false) => a,
+                (false, true) => b,
+                _ => f64::NAN,
+            }
+        })
+        .collect();
+    let speed: Vec<f64> = ep.iter().map(|x| x.speed_mps).collect();
+    let input = recover::Input {
+        e: &e,
+        n: &n,
+        h: h.iter().any(|v| v.is_finite()).then_some(&h[..]),
+        sigma_m: sigma.iter().any(|v| v.is_finite()).then_some(&sigma[..]),
+        speed_mps: speed.iter().any(|v| v.is_finite()).then_some(&speed[..]),
+        crs: trajectory.crs.clone(),
+        dead_reckoned: !ep.is_empty() && ep.iter().all(|x| x.source == TrajectorySource::Dr),
+    };
+    recover::run(&input, options)
+}
+
+/// Recovers the alignment of plain series: easting, northing (m, drive order) and
+/// optionally heights (m, `NaN` where unknown) and a σ per position (m).
+pub fn recover_points(
+    easting_m: &[f64],
+    northing_m: &[f64],
+    height_m: Option<&[f64]>,
+    sigma_m: Option<&[f64]>,
+    options: &RecoverOptions,
+) -> Result<Recovery> {
+    let input = recover::Input {
+        e: easting_m,
+        n: northing_m,
+        h: height_m,
+        sigma_m,
+        speed_mps: None,
+        crs: None,
+        dead_reckoned: false,
+    };
+    recover::run(&input, options)
+}

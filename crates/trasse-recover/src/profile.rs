@@ -1,0 +1,338 @@
+//! The vertical profile from heights along the recovered stationing (beyond the
+//! thesis; element formulas §2.2.3, eq. 2.31–2.37): grades joined by symmetric
+//! parabolic vertical curves centred on the PVIs.
+//!
+//! Structure from the grade diagram `dh/ds` of a smoothing spline (constant on
+//! grades, linear through a vertical curve, segmented like κ(s)), then least squares
+//! on the heights for every PVI's station, elevation and curve length together. The
+//! height at `s` is the PVI polyline plus, within each curve, the parabola's offset
+//! `Δg·(L/2 − |s − sᵥ|)²/(2L)` (eq. 2.36 seen from the PVI), so a point depends on
+//! four consecutive PVIs only: the normal matrix is banded and solved in O(n).
+
+use crate::banded::BandedSym;
+use crate::segment::{local_noise_sigma, noise_sigma, segment};
+use crate::spline::{smooth_pair_interior, SmoothingChoice};
+use trasse_core::{ElementKind, Profile, Pvi};
+
+/// Parameters per PVI: station, elevation, curve length.
+const NP: usize = 3;
+
+/// Height of the profile `pvis` (station, elevation, curve length) at `s`, using only
+/// the PVIs around segment `j` (`s` in `[s_j, s_{j+1}]`).
+fn height_local(p: &[[f64; 3]], j: usize, s: f64) -> f64 {
+    let n = p.len();
+    let grade = |i: usize| (p[i + 1][1] - p[i][1]) / (p[i + 1][0] - p[i][0]);
+    let mut z = p[j][1] + grade(j) * (s - p[j][0]);
+    for v in [j, j + 1] {
+        if v == 0 || v + 1 >= n {
+            continue;
+        }
+        let l = p[v][2];
+        let d = (s - p[v][0]).abs();
+        if l > 0.0 && d < 0.5 * l {
+            let dg = grade(v) - grade(v - 1);
+            z += dg * (0.5 * l - d).powi(2) / (2.0 * l);
+        }
+    }
+    z
+}
+
+/// Fitted profile and its a-posteriori σ of unit weight, m.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FittedProfile {
+    /// The profile (with σ of every PVI elevation).
+    pub profile: Profile,
+    /// RMS of the height residuals, m.
+    pub residual_rms_m: f64,
+}
+
+/// Recovers a profile from heights `h` at stations `s` (sorted), weights `w = 1/σ²`.
+/// `None` when there are too few finite heights (fewer than 10).
+pub fn fit_profile(s: &[f64], h: &[f64], w: &[f64]) -> Option<FittedProfile> {
+    let keep: Vec<usize> = (0..s.len()).filter(|&i| h[i].is_finite() && s[i].is_finite()).collect();
+    if keep.len() < 10 {
+        return None;
+    }
+    let mut st: Vec<f64> = keep.iter().map(|&i| s[i]).collect();
+    let hs: Vec<f64> = keep.iter().map(|&i| h[i]).collect();
+    let ws: Vec<f64> = keep.iter().map(|&i| w[i]).collect();
+    for j in 1..st.len() {
+        if st[j] <= st[j - 1] {
+            st[j] = st[j - 1] + 1e-6;
+        }
+    }
+    let total = st[st.len() - 1] - st[0];
+    // Grade diagram.
+    let sm = smooth_pair_interior(&st, &[&hs], Some(&ws), SmoothingChoice::Gcv, 50.0);
+    let knots = sm.splines[0].at_knots();
+    let step = 10f64.max(sm.bandwidth_m).min(total / 10.0).max(1e-3);
+    let cells = ((total / step).ceil() as usize).max(1);
+    let mut sum = vec![0.0; cells];
+    let mut cnt = vec![0.0; cells];
+    for (x, k) in st.iter().zip(&knots) {
+        let c = (((x - st[0]) / step) as usize).min(cells - 1);
+        sum[c] += k.d1;
+        cnt[c] += 1.0;
+    }
+    let mut grade: Vec<f64> = vec![f64::NAN; cells];
+    for c in 0..cells {
+        if cnt[c] > 0.0 {
+            grade[c] = sum[c] / cnt[c];
+        }
+    }
+    fill_gaps(&mut grade);
+    // Cells closer than ~2 kernel widths share their noise: difference at that lag.
+    let lag = ((2.0 * sm.bandwidth_m / step).ceil() as usize).max(1);
+    let sigma = noise_sigma(&grade).max(1e-5);
+    let sigmas = local_noise_sigma(&grade, 15.max(2 * lag), sigma, lag);
+    let segs = segment(&grade, st[0], step, &sigmas, 3, 1.0);
+    // PVIs between consecutive grades; a linear-grade piece between them is the curve.
+    let line_fit = |a: f64, b: f64| {
+        let (i0, i1) = (st.partition_point(|&x| x < a), st.partition_point(|&x| x < b));
+        if i1 < i0 + 2 {
+            return None;
+        }
+        let n = (i1 - i0) as f64;
+        let (mx, my) = (st[i0..i1].iter().sum::<f64>() / n, hs[i0..i1].iter().sum::<f64>() / n);
+        let sxx: f64 = st[i0..i1].iter().map(|x| (x - mx).powi(2)).sum();
+        let sxy: f64 = st[i0..i1].iter().zip(&hs[i0..i1]).map(|(x, y)| (x - mx) * (y - my)).sum();
+        let g = if sxx > 0.0 { sxy / sxx } else { 0.0 };
+        Some((my - g * mx, g))
+    };
+    let mut grades: Vec<(f64, f64, (f64, f64))> = vec![]; // (start, end, line)
+    let mut curves: Vec<f64> = vec![]; // curve length before grade i (i ≥ 1)
+    let mut pending_curve = 0.0;
+    for sg in &segs {
+        let (a, b) = (sg.start_m, sg.end_m);
+        if sg.kind == ElementKind::Clothoid && !grades.is_empty() {
+            pending_curve += b - a;
+            continue;
+        }
+        match line_fit(a, b) {
+            Some(line) => {
+                if !grades.is_empty() {
+                    curves.push(pending_curve);
+                }
+                pending_curve = 0.0;
+                grades.push((a, b, line));
+            }
+            None => pending_curve += b - a,
+        }
+    }
+    if grades.is_empty() {
+        grades.push((st[0], st[st.len() - 1], line_fit(st[0], st[st.len() - 1] + 1.0)?));
+    }
+    let mut p: Vec<[f64; 3]> = vec![];
+    let z_at = |line: (f64, f64), x: f64| line.0 + line.1 * x;
+    p.push([st[0], z_at(grades[0].2, st[0]), 0.0]);
+    for i in 1..grades.len() {
+        let (l1, l2) = (grades[i - 1].2, grades[i].2);
+        let gap_mid = 0.5 * (grades[i - 1].1 + grades[i].0);
+        let mut x = if (l1.1 - l2.1).abs() > 1e-9 { (l2.0 - l1.0) / (l1.1 - l2.1) } else { gap_mid };
+        if !(x > grades[i - 1].0 && x < grades[i].1) {
+            x = gap_mid;
+        }
+        p.push([x, z_at(l1, x), curves[i - 1]]);
+    }
+    p.push([st[st.len() - 1], z_at(grades[grades.len() - 1].2, st[st.len() - 1]), 0.0]);
+    dedupe_and_clamp(&mut p);
+    let (rms, sig) = refine(&mut p, &st, &hs, &ws);
+    let pvis = p
+        .iter()
+        .zip(sig)
+        .map(|(q, s)| Pvi {
+            station_m: q[0],
+            elevation_m: q[1],
+            curve_length_m: q[2],
+            sigma_elevation_m: Some(s),
+        })
+        .collect();
+    Profile::new(pvis).ok().map(|profile| FittedProfile { profile, residual_rms_m: rms })
+}
+
+fn fill_gaps(v: &mut [f64]) {
+    let mut last = None;
+    for i in 0..v.len() {
+        if v[i].is_finite() {
+            last = Some(v[i]);
+        } else if let Some(l) = last {
+            v[i] = l;
+        }
+    }
+    let first = v.iter().copied().find(|x| x.is_finite()).unwrap_or(0.0);
+    for x in v.iter_mut() {
+        if !x.is_finite() {
+            *x = first;
+        }
+    }
+}
+
+/// Keeps stations increasing and curves within half the neighbouring gaps.
+fn dedupe_and_clamp(p: &mut Vec<[f64; 3]>) {
+    let mut i = 1;
+    while i < p.len() {
+        if p[i][0] <= p[i - 1][0] + 1e-3 {
+            if i + 1 == p.len() {
+                p.remove(i - 1);
+            } else {
+                p.remove(i);
+            }
+        } else {
+            i += 1;
+        }
+    }
+    let n = p.len();
+    p[0][2] = 0.0;
+    p[n - 1][2] = 0.0;
+    for i in 1..n.saturating_sub(1) {
+        let room = (p[i][0] - p[i - 1][0]).min(p[i + 1][0] - p[i][0]);
+        p[i][2] = p[i][2].clamp(0.0, room);
+    }
+}
+
+/// Gauss–Newton on all PVI parameters (first and last stations fixed) with a banded
+/// normal matrix; returns the residual RMS and each elevation's σ.
+fn refine(p: &mut Vec<[f64; 3]>, s: &[f64], h: &[f64], w: &[f64]) -> (f64, Vec<f64>) {
+    let n_p = p.len();
+    let np = n_p * NP;
+    let fixed = |k: usize| {
+        let (v, c) = (k / NP, k % NP);
+        (c == 0 || c == 2) && (v == 0 || v + 1 == n_p)
+    };
+    let mut sigmas = vec![f64::NAN; n_p];
+    let mut rms = f64::NAN;
+    let mut mu = 1e-3;
+    let cost_of = |p: &[[f64; 3]]| -> f64 {
+        let mut j = 0;
+        let mut c = 0.0;
+        for (i, &x) in s.iter().enumerate() {
+            while j + 2 < p.len() && x >= p[j + 1][0] {
+                j += 1;
+            }
+            c += w[i] * (h[i] - height_local(p, j, x)).powi(2);
+        }
+        c
+    };
+    let mut cost = cost_of(p);
+    for _ in 0..15 {
+        let mut nm = BandedSym::zeros(np, 4 * NP);
+        let mut g = vec![0.0; np];
+        let mut j = 0;
+        for (i, &x) in s.iter().enumerate() {
+            while j + 2 < n_p && x >= p[j + 1][0] {
+                j += 1;
+            }
+            let r = h[i] - height_local(p, j, x);
+            let v0 = j.saturating_sub(1);
+            let v1 = (j + 2).min(n_p - 1);
+            let mut jac: Vec<(usize, f64)> = Vec::with_capacity(12);
+            for v in v0..=v1 {
+                for c in 0..NP {
+                    let k = v * NP + c;
+                    if fixed(k) {
+                        continue;
+                    }
+                    let d = if c == 1 { 1e-3 } else { 1e-2 };
+                    let mut q = p.clone();
+                    q[v][c] += d;
+                    let up = height_local(&q, j, x);
+                    q[v][c] -= 2.0 * d;
+                    let dn = height_local(&q, j, x);
+                    jac.push((k, (up - dn) / (2.0 * d)));
+                }
+            }
+            for &(a, da) in &jac {
+                g[a] += w[i] * da * r;
+                for &(b, db) in &jac {
+                    if b <= a {
+                        nm.add(a, b, w[i] * da * db);
+                    }
+                }
+            }
+        }
+        for k in 0..np {
+            let d = nm.get(k, k);
+            if fixed(k) || d == 0.0 {
+                // Not a free parameter (or not seen by any point): pin it.
+                nm.add(k, k, 1.0 - d);
+                g[k] = 0.0;
+            } else {
+                nm.add(k, k, mu * d);
+            }
+        }
+        let Some(ch) = nm.cholesky() else { break };
+        let mut step = g.clone();
+        ch.solve_in_place(&mut step);
+        let mut q = p.clone();
+        for k in 0..np {
+            if !fixed(k) {
+                q[k / NP][k % NP] += step[k];
+            }
+        }
+        let ordered = q.windows(2).all(|w| w[1][0] > w[0][0] + 1e-3);
+        if !ordered {
+            mu *= 10.0;
+            continue;
+        }
+        dedupe_and_clamp(&mut q);
+        if q.len() != n_p {
+            break;
+        }
+        let c = cost_of(&q);
+        if c < cost {
+            let gain = cost - c;
+            *p = q;
+            cost = c;
+            mu = (mu / 3.0).max(1e-9);
+            if gain < 1e-10 * cost {
+                break;
+            }
+        } else {
+            mu *= 10.0;
+        }
+        // σ of the elevations from the normal matrix (its damping vanishes as μ → 0).
+        let z = ch.inverse_band();
+        let dof = (s.len() as f64 - np as f64).max(1.0);
+        let s0 = (cost / dof).sqrt();
+        for v in 0..n_p {
+            sigmas[v] = z.get(v * NP + 1, v * NP + 1).max(0.0).sqrt() * s0;
+        }
+    }
+    let wsum: f64 = w.iter().sum();
+    if wsum > 0.0 {
+        rms = (cost / wsum).sqrt();
+    }
+    (rms, sigmas)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn recovers_grades_and_a_crest_curve() {
+        // +3 % to −2 % with a 400 m curve at station 600 (K = 80), 1 m points, σ 2 cm.
+        use rand::SeedableRng;
+        use rand_distr::{Distribution, Normal};
+        let truth = Profile::new(vec![
+            Pvi { station_m: 0.0, elevation_m: 100.0, curve_length_m: 0.0, sigma_elevation_m: None },
+            Pvi { station_m: 600.0, elevation_m: 118.0, curve_length_m: 400.0, sigma_elevation_m: None },
+            Pvi { station_m: 1500.0, elevation_m: 100.0, curve_length_m: 0.0, sigma_elevation_m: None },
+        ])
+        .unwrap();
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
+        let noise = Normal::new(0.0, 0.02).unwrap();
+        let s: Vec<f64> = (0..=1500).map(|i| i as f64).collect();
+        let h: Vec<f64> = s.iter().map(|&x| truth.evaluate(x).0 + noise.sample(&mut rng)).collect();
+        let w = vec![2500.0; s.len()];
+        let fp = fit_profile(&s, &h, &w).unwrap();
+        let p = &fp.profile;
+        assert_eq!(p.pvis.len(), 3, "{p:?}");
+        assert!((p.pvis[1].station_m - 600.0).abs() < 2.0, "{p:?}");
+        assert!((p.pvis[1].elevation_m - 118.0).abs() < 0.05);
+        assert!((p.pvis[1].curve_length_m - 400.0).abs() < 10.0, "{p:?}");
+        assert!((p.k_value(1).unwrap() - 80.0).abs() < 2.0);
+        assert!(fp.residual_rms_m < 0.025);
+        assert!(p.pvis[1].sigma_elevation_m.unwrap() < 0.02);
+    }
+}

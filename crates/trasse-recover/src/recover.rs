@@ -1,0 +1,735 @@
+//! The recovery pipeline: clean → arc length → smoothing spline → κ(s) →
+//! segmentation → chain → least squares on positions → model selection → σ's,
+//! profile, design checks.
+
+use crate::arclength::{chord_stations, merge_stationary, Cleaned};
+use crate::chain::{Chain, Piece, State, NX, XB, XK};
+use crate::curvature::{self, CurveSeries};
+use crate::fit::{covariances, fit, Eval, Points, Setup};
+use crate::segment::{local_noise_sigma, noise_sigma, segment, Segment};
+use crate::select::{apply_edits, parameter_count, propose_edits, Evidence, Noise};
+use crate::spline::{
+    interpolate_not_a_knot, segment_lengths, smooth_pair, smooth_pair_interior, SmoothingChoice,
+};
+use crate::{HeadingBias, RecoverOptions, Recovery, Smoothing};
+use trasse_core::alignment::ElementQuality;
+use trasse_core::registry::CurvatureSample;
+use trasse_core::{Alignment, Element, ElementKind, Error, Pose, Result};
+
+/// Input series, already in drive order.
+pub(crate) struct Input<'a> {
+    pub e: &'a [f64],
+    pub n: &'a [f64],
+    pub h: Option<&'a [f64]>,
+    pub sigma_m: Option<&'a [f64]>,
+    pub speed_mps: Option<&'a [f64]>,
+    pub crs: Option<String>,
+    pub dead_reckoned: bool,
+}
+
+/// Observed geometry of the cleaned points.
+struct Observed {
+    stations: Vec<f64>,
+    curve: CurveSeries,
+    lambda: f64,
+    bandwidth_m: f64,
+}
+
+fn observe(c: &Cleaned, opts: &RecoverOptions, sigma_known: bool) -> Observed {
+    let s0 = chord_stations(&c.e, &c.n);
+    let (choice, w): (Option<SmoothingChoice>, Vec<f64>) = match opts.smoothing {
+        Smoothing::Interpolate => (None, c.w.clone()),
+        Smoothing::Gcv => (Some(SmoothingChoice::Gcv), c.w.clone()),
+        Smoothing::SigmaM(s) => {
+            // Weights 1/σ² per merged epoch, whatever the trajectory said.
+            let count: Vec<f64> = if sigma_known { c.w.iter().map(|_| 1.0).collect() } else { c.w.clone() };
+            (Some(SmoothingChoice::KnownSigma), count.iter().map(|k| k / (s * s)).collect())
+        }
+        Smoothing::FromTrajectory if sigma_known => (Some(SmoothingChoice::KnownSigma), c.w.clone()),
+        Smoothing::FromTrajectory => (Some(SmoothingChoice::Gcv), c.w.clone()),
+    };
+    let (se, sn, lambda, bw) = match choice {
+        None => (interpolate_not_a_knot(&s0, &c.e), interpolate_not_a_knot(&s0, &c.n), 0.0, 0.0),
+        Some(ch) => {
+            let sm = smooth_pair_interior(&s0, &[&c.e, &c.n], Some(&w), ch, 50.0);
+            (sm.splines[0].clone(), sm.splines[1].clone(), sm.lambda, sm.bandwidth_m)
+        }
+    };
+    // Arc length of the fitted curve, not of the noisy polygon (eq. 4.56, 4.68): noise
+    // lengthens chords by ~σ²/Δ per step.
+    let seg = segment_lengths(&se, &sn);
+    let mut s = Vec::with_capacity(s0.len());
+    let mut acc = 0.0;
+    s.push(0.0);
+    for l in &seg {
+        acc += l.max(1e-9);
+        s.push(acc);
+    }
+    let (se, sn) = match choice {
+        None => (interpolate_not_a_knot(&s, &c.e), interpolate_not_a_knot(&s, &c.n)),
+        Some(_) => {
+            let sm = smooth_pair(&s, &[&c.e, &c.n], Some(&w), SmoothingChoice::Lambda(lambda));
+            (sm.splines[0].clone(), sm.splines[1].clone())
+        }
+    };
+    let curve = curvature::at_knots(&se, &sn);
+    Observed { stations: s, curve, lambda, bandwidth_m: bw }
+}
+
+/// Bins a series by station into cells of `step` and fills empty cells.
+fn bin(stations: &[f64], values: &[f64], step: f64) -> Vec<f64> {
+    let total = stations[stations.len() - 1];
+    let cells = ((total / step).ceil() as usize).max(1);
+    let (mut sum, mut cnt) = (vec![0.0; cells], vec![0usize; cells]);
+    for (s, v) in stations.iter().zip(values) {
+        let c = ((s / step) as usize).min(cells - 1);
+        sum[c] += v;
+        cnt[c] += 1;
+    }
+    let mut out: Vec<f64> =
+        (0..cells).map(|c| if cnt[c] > 0 { sum[c] / cnt[c] as f64 } else { f64::NAN }).collect();
+    let mut last = f64::NAN;
+    for v in out.iter_mut() {
+        if v.is_finite() {
+            last = *v;
+        } else {
+            *v = last;
+        }
+    }
+    let first = out.iter().copied().find(|v| v.is_finite()).unwrap_or(0.0);
+    out.iter_mut().filter(|v| !v.is_finite()).for_each(|v| *v = first);
+    out
+}
+
+/// Chain from segments, curvatures adjusted so that each piece turns as much as the
+/// observed heading does across it (keeps the initial chain on the data).
+fn initial_chain(segs: &[Segment], obs: &Observed, start: (f64, f64), bias: f64) -> Chain {
+    let heading_at = |s: f64| {
+        let st = &obs.stations;
+        let i = st.partition_point(|&x| x < s).min(st.len() - 1);
+        obs.curve.heading_rad[i]
+    };
+    let mut pieces: Vec<Piece> = Vec::with_capacity(segs.len());
+    for sg in segs {
+        let l = (sg.end_m - sg.start_m).max(1.0);
+        let p = match sg.kind {
+            ElementKind::Line => Piece { kind: ElementKind::Line, length_m: l, kappa: 0.0 },
+            ElementKind::Arc => {
+                Piece { kind: ElementKind::Arc, length_m: l, kappa: 0.5 * (sg.k_start + sg.k_end) }
+            }
+            ElementKind::Clothoid => Piece { kind: ElementKind::Clothoid, length_m: l, kappa: sg.k_end },
+        };
+        // Merge a piece into a same-kind predecessor straight away where trivial.
+        if let Some(last) = pieces.last_mut() {
+            if last.kind == ElementKind::Line && p.kind == ElementKind::Line {
+                last.length_m += p.length_m;
+                continue;
+            }
+        }
+        pieces.push(p);
+    }
+    let first = segs.first().map(|s| s.k_start).unwrap_or(0.0);
+    let th0 = heading_at(0.0);
+    let mut chain = Chain { start: State::new(start.0, start.1, th0, first, bias), pieces };
+    // Heading-consistent curvatures: the deflection −(κ₀ + κ₁)/2·L − b·L = Δθ_obs.
+    let mut s = 0.0;
+    let mut k_in = chain.start[XK];
+    for k in 0..chain.pieces.len() {
+        let inherits = chain.inherits(k);
+        let p = &mut chain.pieces[k];
+        let dth = heading_at(s + p.length_m) - heading_at(s);
+        match p.kind {
+            ElementKind::Arc if !inherits => {
+                let v = -dth / p.length_m - bias;
+                if v * p.kappa > 0.0 && (v / p.kappa) < 2.0 && (v / p.kappa) > 0.5 {
+                    p.kappa = v;
+                }
+            }
+            ElementKind::Clothoid => {
+                let v = -2.0 * (dth / p.length_m + bias) - k_in;
+                if (v - p.kappa).abs() < 0.5 * p.kappa.abs().max(k_in.abs()) {
+                    p.kappa = v;
+                }
+            }
+            _ => {}
+        }
+        k_in = match p.kind {
+            ElementKind::Line => 0.0,
+            ElementKind::Arc if inherits => k_in,
+            _ => p.kappa,
+        };
+        s += p.length_m;
+    }
+    chain
+}
+
+/// Runs the pipeline.
+pub(crate) fn run(input: &Input, opts: &RecoverOptions) -> Result<Recovery> {
+    let count = input.e.len();
+    if input.n.len() != count {
+        return Err(Error::invalid("trajectory", "easting and northing differ in length"));
+    }
+    let first = (0..count)
+        .find(|&i| input.e[i].is_finite() && input.n[i].is_finite())
+        .ok_or_else(|| Error::invalid("trajectory", "has no finite position"))?;
+    let origin = (input.e[first], input.n[first]);
+    let e_rel: Vec<f64> = input.e.iter().map(|v| v - origin.0).collect();
+    let n_rel: Vec<f64> = input.n.iter().map(|v| v - origin.1).collect();
+    let sigma_known = input.sigma_m.is_some_and(|s| s.iter().any(|v| v.is_finite() && *v > 0.0));
+    let min_step = opts.min_step_m;
+    let c = merge_stationary(
+        &e_rel,
+        &n_rel,
+        input.h,
+        input.sigma_m,
+        input.speed_mps,
+        min_step,
+        opts.stop_speed_mps,
+    );
+    if c.e.len() < 8 {
+        return Err(Error::invalid(
+            "trajectory",
+            format!("needs at least 8 distinct positions after merging stops, has {}", c.e.len()),
+        ));
+    }
+    let t_obs = std::time::Instant::now();
+    let obs = observe(&c, opts, sigma_known);
+    if std::env::var("TRASSE_DEBUG_RECOVER").is_ok() {
+        eprintln!("observe: {:.3} s", t_obs.elapsed().as_secs_f64());
+    }
+    let total = obs.stations[obs.stations.len() - 1];
+    if total < 10.0 {
+        return Err(Error::invalid("trajectory", format!("covers only {total:.1} m")));
+    }
+    let spacing = total / (c.e.len() - 1) as f64;
+    // Segmentation grid: about the smoother's kernel width, never finer than the data.
+    let step = (0.75 * obs.bandwidth_m).clamp(spacing, 10f64.max(spacing));
+    let kappa_cells = bin(&obs.stations, &obs.curve.curvature_per_m, step);
+    let sigma_k = noise_sigma(&kappa_cells).max(1e-7);
+    // Cells closer than ~2 kernel widths share their noise.
+    let lag = ((2.0 * obs.bandwidth_m / step).ceil() as usize).max(1);
+    let sigma_cells = local_noise_sigma(&kappa_cells, 15.max(2 * lag), sigma_k.max(1e-6), lag);
+    let min_cells = ((opts.min_element_m / step).ceil() as usize).max(2);
+    let prep = Prepared { origin, c, obs, kappa_cells, sigma_cells, step, min_cells, sigma_k };
+    let dead_reckoning = match opts.heading_bias {
+        HeadingBias::Off => false,
+        HeadingBias::Estimate => true,
+        HeadingBias::Auto => input.dead_reckoned,
+    };
+    let fitted = if dead_reckoning {
+        // A gyro bias and the random walk of a dead-reckoned heading look alike on
+        // tangents: fit with and without the bias and compare by BIC.
+        let with = fit_model(&prep, opts, true, true);
+        let without = fit_model(&prep, opts, false, true);
+        let f = with.inflation.max(without.inflation);
+        let n = with.out.eval.residuals as f64;
+        let bic = |m: &Fitted| {
+            (n / f) * (m.out.eval.cost / n).max(1e-300).ln() + m.params as f64 * (n / f).max(2.0).ln()
+        };
+        if std::env::var("TRASSE_DEBUG_RECOVER").is_ok() {
+            eprintln!("bias model BIC {:.2} vs none {:.2} (inflation {f:.1})", bic(&with), bic(&without));
+        }
+        // Only very strong evidence (ΔBIC > 10, Kass & Raftery 1995) buys the bias: a
+        // heading random walk also leans the tangents, and removing it as a bias then
+        // rotates the true geometry away.
+        if bic(&with) < bic(&without) - 10.0 {
+            with
+        } else {
+            without
+        }
+    } else {
+        fit_model(&prep, opts, false, false)
+    };
+    finish(input, opts, &prep, fitted)
+}
+
+/// Everything before the model: cleaned points, observed curvature, segmentation grid.
+struct Prepared {
+    origin: (f64, f64),
+    c: Cleaned,
+    obs: Observed,
+    kappa_cells: Vec<f64>,
+    sigma_cells: Vec<f64>,
+    step: f64,
+    min_cells: usize,
+    sigma_k: f64,
+}
+
+/// A fitted model.
+struct Fitted {
+    chain: Chain,
+    feet: Vec<f64>,
+    out: crate::fit::FitOutcome,
+    setup: Setup,
+    /// Free parameters.
+    params: usize,
+    /// Variance inflation of correlated residuals.
+    inflation: f64,
+}
+
+/// Segmentation, chain, fit and model selection; `estimate_bias` frees the curvature
+/// bias, `dr_prior` treats very large radii as the drift of a dead-reckoned track.
+fn fit_model(prep: &Prepared, opts: &RecoverOptions, estimate_bias: bool, dr_prior: bool) -> Fitted {
+    let Prepared { c, obs, kappa_cells, sigma_cells, step, min_cells, sigma_k, .. } = prep;
+    let (step, min_cells, sigma_k) = (*step, *min_cells, *sigma_k);
+    let mut bias = 0.0;
+    let mut segs = segment(kappa_cells, 0.0, step, sigma_cells, min_cells, opts.penalty_scale);
+    if estimate_bias {
+        // The bias shows as a common small curvature on every near-straight piece.
+        let (mut sum, mut len) = (0.0, 0.0);
+        for sg in &segs {
+            let mean = 0.5 * (sg.k_start + sg.k_end);
+            if sg.kind == ElementKind::Line || (sg.kind == ElementKind::Arc && mean.abs() < 2e-4) {
+                let (a, b) =
+                    ((sg.start_m / step) as usize, ((sg.end_m / step) as usize).min(kappa_cells.len()));
+                if b > a {
+                    sum += kappa_cells[a..b].iter().sum::<f64>() * step;
+                    len += (b - a) as f64 * step;
+                }
+            }
+        }
+        if len > 0.0 {
+            bias = sum / len;
+        }
+        let shifted: Vec<f64> = kappa_cells.iter().map(|k| k - bias).collect();
+        segs = segment(&shifted, 0.0, step, sigma_cells, min_cells, opts.penalty_scale);
+    }
+    let mut chain = initial_chain(&segs, obs, (c.e[0], c.n[0]), bias);
+    let debug = std::env::var("TRASSE_DEBUG_RECOVER").is_ok();
+    if debug {
+        eprintln!(
+            "λ {:.3e} h {:.2} m step {step:.2} σκ {sigma_k:.3e} bias0 {bias:.3e}",
+            obs.lambda, obs.bandwidth_m
+        );
+        for sg in &segs {
+            eprintln!(
+                "  seg {:?} {:.1}..{:.1} κ {:.3e}→{:.3e}",
+                sg.kind, sg.start_m, sg.end_m, sg.k_start, sg.k_end
+            );
+        }
+    }
+    let inv_sigma: Vec<f64> = c.w.iter().map(|w| w.sqrt()).collect();
+    let pts = Points { e: &c.e, n: &c.n, inv_sigma: &inv_sigma };
+    let idx: Vec<usize> = (0..c.e.len()).collect();
+    // Station scale: the chain's lengths are those of the fitted curve.
+    let mut feet = obs.stations.clone();
+    let setup_of = |ch: &Chain| Setup {
+        anchor_first: true,
+        anchor_last: true,
+        start_prior: None,
+        free_bias: estimate_bias,
+        free_start_kappa: ch.start_kappa_free(),
+        fixed_start: false,
+    };
+    let t_init = std::time::Instant::now();
+    sequential_init(&mut chain, &pts, &mut feet, estimate_bias);
+    if debug {
+        eprintln!("sequential init: {:.3} s", t_init.elapsed().as_secs_f64());
+    }
+    let setup = setup_of(&chain);
+    let mut out = fit(&mut chain, &pts, &idx, &mut feet, &setup, opts.max_iterations);
+    if debug {
+        eprintln!(
+            "initial fit: cost {:.4e} after {} it ({:.3} s)",
+            out.eval.cost,
+            out.iterations,
+            t_init.elapsed().as_secs_f64()
+        );
+        for p in &chain.pieces {
+            eprintln!("  {:?} {:.2} κ {:.4e}", p.kind, p.length_m, p.kappa);
+        }
+    }
+    for _pass in 0..opts.selection_passes {
+        let setup = setup_of(&chain);
+        let mut noise = noise_model(&chain, &out.eval, &pts, &feet, &idx, &setup);
+        noise.0.line_below_kappa = if dr_prior { DR_TANGENT_KAPPA } else { MAX_DESIGN_KAPPA };
+        let evidence = evidence(&chain, &out.eval, &setup, obs, &feet, &pts, bias_of(&chain), noise.1);
+        let bic = |ch: &Chain, cost: f64| cost / noise.0.var_eff + parameter_count(ch) as f64 * noise.0.ln_n;
+        let before = (chain.clone(), feet.clone(), out.clone(), bic(&chain, out.eval.cost));
+        let mut edits = propose_edits(&chain, &pts, &feet, &setup, &evidence, noise.0, opts.min_element_m);
+        if debug {
+            eprintln!(
+                "selection: {} edits, var_eff {:.3e} ln n {:.2}",
+                edits.len(),
+                noise.0.var_eff,
+                noise.0.ln_n
+            );
+        }
+        if edits.is_empty() {
+            break;
+        }
+        // Apply all; if the global BIC disagrees, retry with the better half, down to
+        // the single best edit.
+        edits.sort_by(|a, b| a.dbic.total_cmp(&b.dbic));
+        let mut improved = false;
+        while !edits.is_empty() {
+            apply_edits(&mut chain, &edits);
+            let bonus: f64 = edits.iter().map(|e| e.bonus).sum();
+            let setup = setup_of(&chain);
+            out = fit(&mut chain, &pts, &idx, &mut feet, &setup, opts.max_iterations);
+            if bic(&chain, out.eval.cost) - bonus <= before.3 + 1e-9 {
+                improved = true;
+                break;
+            }
+            if debug {
+                eprintln!(
+                    "  {} edits undone: BIC {:.3} > {:.3}",
+                    edits.len(),
+                    bic(&chain, out.eval.cost) - bonus,
+                    before.3
+                );
+            }
+            (chain, feet, out) = (before.0.clone(), before.1.clone(), before.2.clone());
+            edits.truncate(edits.len() / 2);
+        }
+        if !improved {
+            break;
+        }
+    }
+    // Radii beyond any design are tangents, whatever the fit prefers.
+    let flat = if dr_prior { DR_TANGENT_KAPPA } else { MAX_DESIGN_KAPPA };
+    if flatten(&mut chain, flat) {
+        let setup = setup_of(&chain);
+        fit(&mut chain, &pts, &idx, &mut feet, &setup, opts.max_iterations);
+    }
+    let setup = setup_of(&chain);
+    out = fit(&mut chain, &pts, &idx, &mut feet, &setup, opts.max_iterations);
+    let params =
+        parameter_count(&chain) + 3 + usize::from(setup.free_bias) + usize::from(setup.free_start_kappa);
+    let noise = noise_model(&chain, &out.eval, &pts, &feet, &idx, &setup);
+    let inflation = noise.0.inflation;
+    Fitted { chain, feet, out, setup, params, inflation }
+}
+
+/// Pieces per window of [`sequential_init`].
+const INIT_WINDOW: usize = 8;
+
+/// Fits the chain window by window from the start (each window starting near where
+/// the windows before it ended, half of each window refitted by the next), so
+/// that the single-shooting chain follows the data before the global fit: errors of
+/// the initial curvatures would otherwise accumulate along kilometres of chain and
+/// cost the global Levenberg–Marquardt many damped iterations. O(n) overall.
+fn sequential_init(chain: &mut Chain, pts: &Points, feet: &mut [f64], estimate_bias: bool) {
+    let k_n = chain.pieces.len();
+    if k_n <= INIT_WINDOW {
+        return;
+    }
+    let mut lo = 0;
+    while lo < k_n {
+        let hi = (lo + INIT_WINDOW).min(k_n);
+        let xs = chain.propagate();
+        let sta = chain.stations();
+        let s0 = sta[lo];
+        let a = if lo == 0 { 0 } else { feet.partition_point(|&f| f < s0) };
+        let b = if hi == k_n { feet.len() } else { feet.partition_point(|&f| f < sta[hi]) };
+        if b > a + 3 {
+            let idx: Vec<usize> = (a..b).collect();
+            let mut wfeet: Vec<f64> = feet[a..b].iter().map(|f| f - s0).collect();
+            let mut w = Chain { start: xs[lo], pieces: chain.pieces[lo..hi].to_vec() };
+            // Later windows start from the chain so far but may re-anchor (a prior of
+            // 0.5 m on the start position, azimuth free): one poorly fitted window
+            // must not drag all that follow it off the data.
+            let setup = Setup {
+                anchor_first: lo == 0,
+                anchor_last: hi == k_n,
+                start_prior: (lo > 0).then(|| (xs[lo][0], xs[lo][1], 0.5)),
+                free_bias: estimate_bias && lo == 0,
+                free_start_kappa: w.start_kappa_free(),
+                fixed_start: false,
+            };
+            let old_end = sta.get(hi).copied().unwrap_or_else(|| chain.length_m());
+            let o = fit(&mut w, pts, &idx, &mut wfeet, &setup, 10);
+            if std::env::var("TRASSE_DEBUG_INIT").is_ok() {
+                eprintln!(
+                    "init window {lo}..{hi} at {s0:.0} m: {} points, cost/point {:.3e}, {} it",
+                    b - a,
+                    o.eval.cost / (b - a) as f64,
+                    o.iterations
+                );
+                if o.eval.cost / (b - a) as f64 > 3.0 {
+                    for p in &w.pieces {
+                        eprintln!("      {:?} {:.1} κ {:.3e}", p.kind, p.length_m, p.kappa);
+                    }
+                }
+            }
+            if lo == 0 {
+                chain.start = w.start;
+            }
+            // Keep the first half (seen with data on both sides); the next window
+            // refits the rest from there. The last window keeps everything.
+            let keep = if hi == k_n { hi - lo } else { INIT_WINDOW / 2 };
+            let keep_end_old = sta.get(lo + keep).copied().unwrap_or(old_end);
+            chain.pieces[lo..lo + keep].copy_from_slice(&w.pieces[..keep]);
+            let keep_end_new = s0 + w.pieces[..keep].iter().map(|p| p.length_m).sum::<f64>();
+            let c = if hi == k_n { b } else { feet.partition_point(|&f| f < keep_end_old) };
+            for (f, wf) in feet[a..c].iter_mut().zip(&wfeet) {
+                *f = wf + s0;
+            }
+            // Points further on keep their place relative to the kept pieces' end.
+            let shift = keep_end_new - keep_end_old;
+            for f in feet[c..].iter_mut() {
+                *f += shift;
+            }
+        }
+        if hi == k_n {
+            break;
+        }
+        lo += INIT_WINDOW / 2;
+    }
+}
+
+/// Curvature below which a dead-reckoned track's arcs are taken for drift (R > 20 km),
+/// see [`crate::select::Noise::line_below_kappa`].
+const DR_TANGENT_KAPPA: f64 = 5e-5;
+/// Turns arcs flatter than `kappa`, and clothoids whose curvature stays below it at
+/// both ends, into lines and merges neighbouring lines; whether anything changed.
+fn flatten(chain: &mut Chain, kappa: f64) -> bool {
+    let mut changed = false;
+    let mut k_in = chain.start[XK];
+    for k in 0..chain.pieces.len() {
+        let next_line = chain.pieces.get(k + 1).is_some_and(|n| n.kind == ElementKind::Line);
+        let p = &mut chain.pieces[k];
+        let k_out = match p.kind {
+            ElementKind::Line => 0.0,
+            ElementKind::Clothoid if next_line => 0.0,
+            _ => p.kappa,
+        };
+        // An arc, or a clothoid that never leaves that band, is a tangent.
+        let flat = match p.kind {
+            ElementKind::Arc => p.kappa.abs() < kappa,
+            ElementKind::Clothoid => k_in.abs() < kappa && k_out.abs() < kappa,
+            ElementKind::Line => false,
+        };
+        k_in = if flat { 0.0 } else { k_out };
+        if flat {
+            *p = Piece { kind: ElementKind::Line, length_m: p.length_m, kappa: 0.0 };
+            changed = true;
+        }
+    }
+    let mut merged: Vec<Piece> = Vec::with_capacity(chain.pieces.len());
+    for p in chain.pieces.drain(..) {
+        match merged.last_mut() {
+            Some(last) if last.kind == ElementKind::Line && p.kind == ElementKind::Line => {
+                last.length_m += p.length_m
+            }
+            _ => merged.push(p),
+        }
+    }
+    chain.pieces = merged;
+    changed
+}
+
+/// Curvature below which any arc is a tangent (R > 100 km).
+const MAX_DESIGN_KAPPA: f64 = 1e-5;
+
+/// Quality, profile, design checks and the curvature series of a fitted model.
+fn finish(input: &Input, opts: &RecoverOptions, prep: &Prepared, fitted: Fitted) -> Result<Recovery> {
+    let Prepared { origin, c, obs, .. } = prep;
+    let origin = *origin;
+    let Fitted { chain, feet, out, setup, params, .. } = fitted;
+    let estimate_bias = setup.free_bias;
+    let dof = (out.eval.residuals as f64 - params as f64).max(1.0);
+    let var0 = out.eval.cost / dof;
+    let cov = covariances(&out.eval.stages, &setup);
+    let bias_est = bias_of(&chain);
+    let mut xs = chain.clone().propagate();
+    let mut elements = Vec::with_capacity(chain.pieces.len());
+    // Geometry with the bias removed, from the fitted start pose.
+    let mut pose = Pose::new(chain.start[0] + origin.0, chain.start[1] + origin.1, chain.start[2]);
+    let mut k_in = chain.start[XK];
+    for (k, p) in chain.pieces.iter().enumerate() {
+        let law = chain.law(k, &xs[k]);
+        let (k0, k1) = (law.k0, law.k_out);
+        let el = make_element(pose, p.length_m, k0, k1, p.kind)?;
+        let _ = k_in;
+        k_in = k1;
+        let st = &out.eval.stages[k];
+        let cz = &cov[k];
+        let sig_l = cz[(NX, NX)].max(0.0).sqrt() * var0.sqrt();
+        let sig_k =
+            if law.has_kappa { cz[(NX + 1, NX + 1)] } else { cz[(XK, XK)] }.max(0.0).sqrt() * var0.sqrt();
+        let kk = if el.kind == ElementKind::Line { 0.0 } else { k1 };
+        let quality = ElementQuality {
+            sigma_radius_m: (el.kind != ElementKind::Line && kk != 0.0).then(|| sig_k / (kk * kk)),
+            sigma_length_m: Some(sig_l),
+            sigma_position_m: Some((cz[(0, 0)] + cz[(1, 1)]).max(0.0).sqrt() * var0.sqrt()),
+            residual_rms_m: (st.points > 0).then(|| (st.sum_sq_m2 / st.points as f64).sqrt()),
+            points: Some(st.points as u64),
+            design_check: None,
+        };
+        pose = el.end();
+        elements.push(Element { quality: Some(quality), ..el });
+    }
+    xs.clear();
+    let mut alignment = Alignment {
+        name: opts.name.clone(),
+        crs: input.crs.clone(),
+        sta_start_m: opts.sta_start_m,
+        elements,
+        profile: None,
+    };
+    // Vertical profile on the recovered stationing.
+    if c.h.iter().filter(|h| h.is_finite()).count() >= 10 {
+        let sta: Vec<f64> = feet.iter().map(|f| f + opts.sta_start_m).collect();
+        if let Some(fp) = crate::profile::fit_profile(&sta, &c.h, &c.w) {
+            alignment.profile = Some(fp.profile);
+        }
+    }
+    if let Some(v) = opts.design_speed_kmh {
+        crate::design::DesignTable::ras_l().check(&mut alignment, v)?;
+    }
+    let stations = alignment.element_stations_m();
+    let curvature = feet
+        .iter()
+        .zip(&obs.curve.curvature_per_m)
+        .map(|(f, k)| {
+            let sta = f + opts.sta_start_m;
+            let (el, _) = alignment.locate(sta);
+            let _ = &stations;
+            CurvatureSample {
+                station_m: sta,
+                observed_per_m: k - bias_est,
+                fitted_per_m: alignment.curvature_at(sta),
+                element: el,
+            }
+        })
+        .collect();
+    let sum_sq: f64 = out.eval.stages.iter().map(|s| s.sum_sq_m2).sum();
+    let n_pts: usize = out.eval.stages.iter().map(|s| s.points).sum();
+    let sigma_bias = cov.first().map(|c| c[(XB, XB)].max(0.0).sqrt() * var0.sqrt()).unwrap_or(f64::NAN);
+    Ok(Recovery {
+        alignment,
+        curvature,
+        heading_bias_per_m: estimate_bias.then_some((bias_est, sigma_bias)),
+        residual_rms_m: (sum_sq / n_pts.max(1) as f64).sqrt(),
+        sigma0: var0.sqrt(),
+        smoothing_lambda: obs.lambda,
+        smoothing_bandwidth_m: obs.bandwidth_m,
+        points_used: c.e.len(),
+        iterations: out.iterations,
+    })
+}
+
+fn bias_of(chain: &Chain) -> f64 {
+    chain.start[XB]
+}
+
+/// An element of the given kind, demoted when its curvatures say otherwise.
+fn make_element(pose: Pose, l: f64, k0: f64, k1: f64, kind: ElementKind) -> Result<Element> {
+    match kind {
+        ElementKind::Line => Element::line(pose, l),
+        ElementKind::Arc if k0 == 0.0 => Element::line(pose, l),
+        ElementKind::Arc => Element::arc(pose, l, k0),
+        ElementKind::Clothoid if k0 == k1 && k0 == 0.0 => Element::line(pose, l),
+        ElementKind::Clothoid if k0 == k1 => Element::arc(pose, l, k0),
+        ElementKind::Clothoid => Element::clothoid(pose, l, k0, k1),
+    }
+}
+
+/// (BIC noise model, overall weighted RMS) from the residuals of the last fit.
+fn noise_model(
+    chain: &Chain,
+    eval: &Eval,
+    pts: &Points,
+    feet: &[f64],
+    idx: &[usize],
+    setup: &Setup,
+) -> (Noise, f64) {
+    let params = parameter_count(chain) + 3 + usize::from(setup.free_bias);
+    let n = eval.residuals as f64;
+    let _ = &params;
+    let var0 = (eval.cost / (n - params as f64).max(1.0)).max(1e-30);
+    // Lag-1 autocorrelation of the signed residuals along the drive.
+    let r = signed_residuals(chain, pts, feet, idx);
+    let (mut num, mut den) = (0.0, 0.0);
+    for w in r.windows(2) {
+        num += w[0] * w[1];
+    }
+    for v in &r {
+        den += v * v;
+    }
+    let rho = if den > 0.0 { (num / den).clamp(0.0, 0.98) } else { 0.0 };
+    let inflation = (1.0 + rho) / (1.0 - rho);
+    let n_eff = (n / inflation).max(2.0);
+    // Below a millimetre, differences are the fit's convergence, not the data.
+    let mean_w = pts.inv_sigma.iter().map(|w| w * w).sum::<f64>() / pts.inv_sigma.len().max(1) as f64;
+    let var_eff = (var0 * inflation).max(1e-6 * mean_w);
+    (Noise { var_eff, ln_n: n_eff.ln(), inflation, line_below_kappa: 0.0 }, var0.sqrt())
+}
+
+/// Weighted signed lateral residuals at the current feet (drive order).
+fn signed_residuals(chain: &Chain, pts: &Points, feet: &[f64], idx: &[usize]) -> Vec<f64> {
+    let mut c = chain.clone();
+    let xs = c.propagate();
+    let sta = c.stations();
+    let k_n = c.pieces.len();
+    let mut out = Vec::with_capacity(idx.len());
+    let mut cur: Option<(usize, crate::chain::Moments)> = None;
+    for (j, &i) in idx.iter().enumerate() {
+        let k = sta.partition_point(|&v| v <= feet[j]).saturating_sub(1).min(k_n - 1);
+        let mo = match &mut cur {
+            Some((kk, m)) if *kk == k => m,
+            _ => {
+                cur = Some((k, crate::chain::Moments::new(xs[k][2], c.law(k, &xs[k]))));
+                &mut cur.as_mut().expect("just set").1
+            }
+        };
+        let v = feet[j] - sta[k];
+        mo.advance(v);
+        let (s, co) = mo.theta(v).sin_cos();
+        let d = [pts.e[i] - xs[k][0] - mo.d[0], pts.n[i] - xs[k][1] - mo.d[1]];
+        out.push((-d[0] * co + d[1] * s) * pts.inv_sigma[i]);
+    }
+    out
+}
+
+/// Evidence per piece for the candidate edits.
+#[allow(clippy::too_many_arguments)]
+fn evidence(
+    chain: &Chain,
+    eval: &Eval,
+    setup: &Setup,
+    obs: &Observed,
+    feet: &[f64],
+    pts: &Points,
+    bias: f64,
+    rms_all: f64,
+) -> Vec<Evidence> {
+    let cov = covariances(&eval.stages, setup);
+    let n_p = parameter_count(chain) + 3;
+    let var0 = eval.cost / (eval.residuals as f64 - n_p as f64).max(1.0);
+    let sta = chain.stations();
+    let idx: Vec<usize> = (0..feet.len()).collect();
+    let r = signed_residuals(chain, pts, feet, &idx);
+    let xs = chain.clone().propagate();
+    (0..chain.pieces.len())
+        .map(|k| {
+            let p = chain.pieces[k];
+            let law = chain.law(k, &xs[k]);
+            let cz = &cov[k];
+            let sk = if law.has_kappa { cz[(NX + 1, NX + 1)] } else { cz[(XK, XK)] };
+            let (a, b) = (sta[k], sta[k] + p.length_m);
+            let (i0, i1) =
+                (obs.stations.partition_point(|&s| s < a), obs.stations.partition_point(|&s| s < b));
+            let observed = if i1 > i0 {
+                obs.curve.curvature_per_m[i0..i1].iter().sum::<f64>() / (i1 - i0) as f64 - bias
+            } else {
+                0.0
+            };
+            // Residuals within 15 m of the end junction.
+            let (j0, j1) = (feet.partition_point(|&f| f < b - 15.0), feet.partition_point(|&f| f < b + 15.0));
+            let excess = if j1 > j0 + 2 {
+                let ms = r[j0..j1].iter().map(|v| v * v).sum::<f64>() / (j1 - j0) as f64;
+                ms.sqrt() / rms_all.max(1e-12)
+            } else {
+                0.0
+            };
+            Evidence {
+                sigma_length_m: (cz[(NX, NX)] * var0).max(0.0).sqrt(),
+                sigma_kappa: (sk * var0).max(0.0).sqrt(),
+                observed_kappa: observed,
+                junction_excess: excess,
+            }
+        })
+        .collect()
+}

@@ -1,0 +1,251 @@
+//! Segmentation of the observed curvature diagram κ(s) into pieces of the three
+//! design kinds (thesis table 2.3): tangent `κ = 0`, arc `κ = const`, clothoid `κ`
+//! linear in `s` — by exact penalised least squares over all segmentations (dynamic
+//! programming with PELT pruning, Killick, Fearnhead & Eckley 2012), with the Bayesian
+//! information criterion as penalty: a piece costs `RSS/σ² + (p + 1)·ln n` for its `p`
+//! curvature parameters and its breakpoint. Each candidate segment's best kind comes in
+//! O(1) from prefix sums, so the search is linear in practice.
+//!
+//! The pieces are independent here (a clothoid need not meet its neighbours); the
+//! position fit afterwards joins them into a G1/G2 chain and revises kinds.
+
+use trasse_core::ElementKind;
+
+/// One segment of the curvature diagram.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Segment {
+    /// Kind.
+    pub kind: ElementKind,
+    /// Start station, m.
+    pub start_m: f64,
+    /// End station, m.
+    pub end_m: f64,
+    /// Fitted curvature at the start, 1/m.
+    pub k_start: f64,
+    /// Fitted curvature at the end, 1/m.
+    pub k_end: f64,
+}
+
+/// Prefix sums of a uniformly sampled series (index as abscissa).
+struct Prefix {
+    n: Vec<f64>,
+    x: Vec<f64>,
+    xx: Vec<f64>,
+    y: Vec<f64>,
+    xy: Vec<f64>,
+    yy: Vec<f64>,
+}
+
+impl Prefix {
+    fn new(y: &[f64], w: &[f64]) -> Self {
+        let len = y.len() + 1;
+        let mut p = Prefix {
+            n: vec![0.0; len],
+            x: vec![0.0; len],
+            xx: vec![0.0; len],
+            y: vec![0.0; len],
+            xy: vec![0.0; len],
+            yy: vec![0.0; len],
+        };
+        for (i, (&v, &wi)) in y.iter().zip(w).enumerate() {
+            let x = i as f64;
+            p.n[i + 1] = p.n[i] + wi;
+            p.x[i + 1] = p.x[i] + wi * x;
+            p.xx[i + 1] = p.xx[i] + wi * x * x;
+            p.y[i + 1] = p.y[i] + wi * v;
+            p.xy[i + 1] = p.xy[i] + wi * x * v;
+            p.yy[i + 1] = p.yy[i] + wi * v * v;
+        }
+        p
+    }
+
+    /// Residual sums of squares of the three kinds on `[a, b)`, and the fits.
+    fn fits(&self, a: usize, b: usize) -> [(f64, f64, f64); 3] {
+        let n = self.n[b] - self.n[a];
+        let sx = self.x[b] - self.x[a];
+        let sxx = self.xx[b] - self.xx[a];
+        let sy = self.y[b] - self.y[a];
+        let sxy = self.xy[b] - self.xy[a];
+        let syy = self.yy[b] - self.yy[a];
+        let mean = sy / n;
+        let rss_line = syy;
+        let rss_arc = (syy - sy * mean).max(0.0);
+        let cxx = sxx - sx * sx / n;
+        let cxy = sxy - sx * sy / n;
+        let (slope, rss_clo) =
+            if cxx > 0.0 { (cxy / cxx, (rss_arc - cxy * cxy / cxx).max(0.0)) } else { (0.0, rss_arc) };
+        let xm = sx / n;
+        // (weighted rss, value at the first sample, slope per sample)
+        [(rss_line, 0.0, 0.0), (rss_arc, mean, 0.0), (rss_clo, mean + slope * (a as f64 - xm), slope)]
+    }
+}
+
+/// Segments a curvature series sampled every `step_m` from `start_m` with noise σ
+/// `sigma[j]` per sample (1/m; the residuals are weighted by `1/σ²`). Pieces are at
+/// least `min_cells` samples long; `penalty_scale` multiplies the BIC penalty (1 = BIC).
+pub fn segment(
+    kappa: &[f64],
+    start_m: f64,
+    step_m: f64,
+    sigma: &[f64],
+    min_cells: usize,
+    penalty_scale: f64,
+) -> Vec<Segment> {
+    let n = kappa.len();
+    if n == 0 {
+        return vec![];
+    }
+    let min_cells = min_cells.clamp(1, n);
+    let w: Vec<f64> = sigma.iter().map(|s| 1.0 / (s * s)).collect();
+    let pre = Prefix::new(kappa, &w);
+    let ln_n = (n as f64).max(2.0).ln() * penalty_scale;
+    let kind_pen = [ln_n, 2.0 * ln_n, 3.0 * ln_n]; // p + 1 for p = 0, 1, 2
+    let seg_cost = |a: usize, b: usize| -> (f64, usize) {
+        let f = pre.fits(a, b);
+        (0..3)
+            .map(|k| (f[k].0 + kind_pen[k], k))
+            .min_by(|x, y| x.0.total_cmp(&y.0))
+            .unwrap_or((f64::INFINITY, 0))
+    };
+    let mut best = vec![f64::INFINITY; n + 1];
+    let mut from = vec![0usize; n + 1];
+    best[0] = 0.0;
+    let mut candidates: Vec<usize> = vec![0];
+    let prune_slack = kind_pen[2];
+    for t in min_cells..=n {
+        if t < n && n - t < min_cells {
+            // No cut here: the last piece would be too short.
+            continue;
+        }
+        let mut bt = f64::INFINITY;
+        let mut arg = 0;
+        for &a in &candidates {
+            if t - a < min_cells {
+                continue;
+            }
+            let c = best[a] + seg_cost(a, t).0;
+            if c < bt {
+                bt = c;
+                arg = a;
+            }
+        }
+        best[t] = bt;
+        from[t] = arg;
+        candidates.retain(|&a| t - a < min_cells || best[a] + seg_cost(a, t).0 <= bt + prune_slack);
+        if bt.is_finite() {
+            candidates.push(t);
+        }
+    }
+    // Backtrack.
+    let mut cuts = vec![n];
+    let mut t = n;
+    while t > 0 {
+        t = from[t];
+        cuts.push(t);
+    }
+    cuts.reverse();
+    cuts.windows(2)
+        .map(|w| {
+            let (a, b) = (w[0], w[1]);
+            let (_, k) = seg_cost(a, b);
+            let f = pre.fits(a, b)[k];
+            let kind = [ElementKind::Line, ElementKind::Arc, ElementKind::Clothoid][k];
+            let k_start = f.1 - 0.5 * f.2;
+            let k_end = f.1 + f.2 * ((b - a) as f64 - 0.5);
+            Segment {
+                kind,
+                start_m: start_m + a as f64 * step_m,
+                end_m: start_m + b as f64 * step_m,
+                k_start: if kind == ElementKind::Line { 0.0 } else { k_start },
+                k_end: if kind == ElementKind::Line { 0.0 } else { k_end },
+            }
+        })
+        .collect()
+}
+
+/// Robust noise σ of a piecewise-linear series: MAD of its second differences
+/// (`Var Δ²y = 6σ²` for white noise; breakpoints are outliers the median ignores).
+pub fn noise_sigma(y: &[f64]) -> f64 {
+    if y.len() < 5 {
+        return 0.0;
+    }
+    let mut d: Vec<f64> = y.windows(3).map(|w| (w[0] - 2.0 * w[1] + w[2]).abs()).collect();
+    median(&mut d) * 1.4826 / 6f64.sqrt()
+}
+
+/// Local noise σ per sample: the MAD of second differences within `±half` samples,
+/// never below `floor`. The noise of an observed curvature is not uniform — distance
+/// noise, for one, disturbs curves in proportion to their curvature and leaves
+/// tangents exact — and a global σ would cut noisy curves into many pieces.
+///
+/// `lag` (≥ 1) spaces the differences `y[i−lag] − 2y[i] + y[i+lag]` beyond the
+/// correlation length of a smoothed series, whose neighbouring samples share noise
+/// and would otherwise understate it.
+pub fn local_noise_sigma(y: &[f64], half: usize, floor: f64, lag: usize) -> Vec<f64> {
+    let n = y.len();
+    let lag = lag.max(1);
+    if n < 2 * lag + 3 {
+        return vec![noise_sigma(y).max(floor); n];
+    }
+    let d: Vec<f64> = (0..n)
+        .map(|i| {
+            let j = i.clamp(lag, n - 1 - lag);
+            (y[j - lag] - 2.0 * y[j] + y[j + lag]).abs()
+        })
+        .collect();
+    let mut buf = Vec::with_capacity(2 * half + 1);
+    (0..n)
+        .map(|i| {
+            buf.clear();
+            buf.extend_from_slice(&d[i.saturating_sub(half)..(i + half + 1).min(n)]);
+            (median(&mut buf) * 1.4826 / 6f64.sqrt()).max(floor)
+        })
+        .collect()
+}
+
+fn median(v: &mut [f64]) -> f64 {
+    let mid = v.len() / 2;
+    let (_, m, _) = v.select_nth_unstable_by(mid, |a, b| a.total_cmp(b));
+    *m
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn finds_line_clothoid_arc_clothoid_line() {
+        // κ every 5 m: 200 m line, 100 m clothoid to 1/500, 150 m arc, 100 m clothoid, line.
+        use rand::SeedableRng;
+        use rand_distr::{Distribution, Normal};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
+        let noise = Normal::new(0.0, 2e-5).unwrap();
+        let k = 1.0 / 500.0;
+        let mut y = vec![];
+        for i in 0..170 {
+            let s = i as f64 * 5.0 + 2.5;
+            let v = if s < 200.0 {
+                0.0
+            } else if s < 300.0 {
+                k * (s - 200.0) / 100.0
+            } else if s < 450.0 {
+                k
+            } else if s < 550.0 {
+                k * (550.0 - s) / 100.0
+            } else {
+                0.0
+            };
+            y.push(v + noise.sample(&mut rng));
+        }
+        let sigma = noise_sigma(&y);
+        assert!(sigma > 5e-6 && sigma < 1e-4, "σ {sigma}");
+        let segs = segment(&y, 0.0, 5.0, &vec![sigma; y.len()], 3, 1.0);
+        let kinds: Vec<_> = segs.iter().map(|s| s.kind).collect();
+        use ElementKind::*;
+        assert_eq!(kinds, vec![Line, Clothoid, Arc, Clothoid, Line], "{segs:?}");
+        for (s, expect) in segs.iter().zip([200.0, 300.0, 450.0, 550.0]) {
+            assert!((s.end_m - expect).abs() <= 10.0, "{s:?}");
+        }
+        assert!((segs[2].k_start - k).abs() < 1e-5);
+    }
+}

@@ -1,0 +1,177 @@
+//! The true sensor errors of one simulated drive, drawn from the
+//! seed and recorded in the truth file.
+//!
+//! Magnitudes follow the thesis: MotionPak rate noise ≤ 0.01 °/s/√Hz and bias drift
+//! ≈ 0.02 °/s (§6.1.1, table 6.1), the sample record of table 6.6 (gyro bias ≈ −0.2 °/s,
+//! accelerometer offsets of a few 0.1 m/s², az ≈ −9.89), the PC clock drift of eq. 6.1
+//! (a1 ≈ 1.0e-5), the ABS logger records of tables 6.2–6.3 (offset ≈ 0.14 ms, jitter
+//! ≈ 0.1 ms, PC clock drifting ≈ 137 µs/s against GPS).
+
+use rand::Rng;
+use rand_distr::StandardNormal;
+use serde::{Deserialize, Serialize};
+use trasse_core::van::VanProfile;
+
+/// One value per wheel, in the column order of AUTO*.DAT.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Wheels<T> {
+    /// Front right.
+    pub fr: T,
+    /// Front left.
+    pub fl: T,
+    /// Back (rear) right.
+    pub br: T,
+    /// Back (rear) left.
+    pub bl: T,
+}
+
+impl<T: Copy> Wheels<T> {
+    /// The values in AUTO*.DAT column order (fr, fl, br, bl).
+    pub fn to_array(&self) -> [T; 4] {
+        [self.fr, self.fl, self.br, self.bl]
+    }
+    /// From values in AUTO*.DAT column order.
+    pub fn from_array(a: [T; 4]) -> Self {
+        Wheels { fr: a[0], fl: a[1], br: a[2], bl: a[3] }
+    }
+}
+
+/// Wheel positions relative to the rear-axle centre, (forward, left) in m, in AUTO*.DAT
+/// column order (fr, fl, br, bl).
+pub fn wheel_offsets_m(van: &VanProfile) -> [(f64, f64); 4] {
+    let (l, b) = (van.vehicle.wheelbase_m, van.vehicle.track_width_m / 2.0);
+    [(l, -b), (l, b), (0.0, -b), (0.0, b)]
+}
+
+/// PC-clock-to-GPS polynomial of the IMU logger, eq. 6.1: `T_gps = T_pc + a0 + a1·T_pc + a2·T_pc²`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct ClockModel {
+    /// Offset, s.
+    pub a0: f64,
+    /// Linear drift, s/s.
+    pub a1: f64,
+    /// Quadratic drift, 1/s.
+    pub a2: f64,
+}
+
+impl ClockModel {
+    /// GPS time of a PC time.
+    pub fn gps_time(&self, pc_s: f64) -> f64 {
+        pc_s + self.a0 + self.a1 * pc_s + self.a2 * pc_s * pc_s
+    }
+}
+
+/// The GNSS outage: fix quality 0 from `start_s`, no sentences at all from `silent_from_s`,
+/// fixes again from `end_s` (GPS seconds of week).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Outage {
+    /// First epoch without a fix.
+    pub start_s: f64,
+    /// First epoch with no sentences.
+    pub silent_from_s: f64,
+    /// First epoch with a fix again.
+    pub end_s: f64,
+}
+
+/// Every sensor error of one drive (true values).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SensorErrors {
+    /// True metres per pulse of each wheel (the nominal values of van.toml differ by ≤ 0.3 %).
+    pub wheel_scale_true_m_per_pulse: Wheels<f64>,
+    /// Fraction of a pulse each counter has already turned at the start, in [0, 1).
+    pub wheel_phase_pulses: Wheels<f64>,
+    /// Constant delay of the ABS record times after the 10 Hz grid, s.
+    pub abs_time_offset_s: f64,
+    /// σ of the small jitter of the ABS record times, s.
+    pub abs_jitter_sigma_s: f64,
+    /// Probability that an ABS record is delayed by up to [`Self::abs_delay_max_s`].
+    pub abs_delay_probability: f64,
+    /// Largest extra delay of a delayed ABS record, s.
+    pub abs_delay_max_s: f64,
+    /// Probability that an ABS record is lost.
+    pub abs_loss_probability: f64,
+    /// PC time of the ABS logger at drive start, s (TIME*.RAW).
+    pub abs_pc_at_start_s: f64,
+    /// Rate error of the ABS logger's PC clock (pc runs 1 + this as fast as GPS).
+    pub abs_pc_drift: f64,
+    /// Gyro biases x, y, z at the start of the recording, deg/s.
+    pub gyro_bias_deg_s: [f64; 3],
+    /// Bias random walk, deg/s per √s.
+    pub gyro_bias_rw_deg_s_per_sqrt_s: f64,
+    /// White rate noise per 100 Hz sample (σ), deg/s (0.01 °/s/√Hz × √100 Hz).
+    pub gyro_noise_deg_s: f64,
+    /// Accelerometer biases x, y, z, m/s² (added to the output channel).
+    pub accel_bias_mps2: [f64; 3],
+    /// Accelerometer scale errors x, y, z (output = (1 + e)·signal + bias + noise).
+    pub accel_scale_error: [f64; 3],
+    /// White accelerometer noise per sample (σ), m/s².
+    pub accel_noise_mps2: f64,
+    /// IMU temperature at the start, °C.
+    pub imu_temp_start_c: f64,
+    /// IMU PC clock against GPS time.
+    pub imu_clock: ClockModel,
+    /// σ of the Applanix event time tags, s.
+    pub event_time_sigma_s: f64,
+    /// GNSS: σ of the first-order Gauss–Markov position error per horizontal axis, m.
+    pub gnss_sigma_horizontal_m: f64,
+    /// GNSS: σ of the vertical Gauss–Markov error, m.
+    pub gnss_sigma_vertical_m: f64,
+    /// GNSS: correlation time of the Gauss–Markov errors, s.
+    pub gnss_tau_s: f64,
+    /// GNSS: σ of the speed-over-ground noise, m/s.
+    pub gnss_speed_sigma_mps: f64,
+    /// Geoid separation written in GGA (ellipsoidal = MSL altitude + this), m.
+    pub geoid_separation_m: f64,
+    /// The GNSS outage, when the drive is long enough to hold one.
+    pub gnss_outage: Option<Outage>,
+}
+
+fn normal(rng: &mut impl Rng) -> f64 {
+    rng.sample(StandardNormal)
+}
+
+impl SensorErrors {
+    /// Draws the errors of one drive from `rng`; `t0_s` and `duration_s` place the outage.
+    pub fn draw(van: &VanProfile, t0_s: f64, duration_s: f64, rng: &mut impl Rng) -> Self {
+        let nominal = van.abs.scale_factor_m_per_pulse.to_array();
+        let true_sf = nominal.map(|sf| sf * (1.0 + rng.random_range(-0.003..0.003)));
+        let phase = [0; 4].map(|_| rng.random_range(0.0..1.0));
+        let gyro_bias_deg_s = [0.05 * normal(rng), 0.05 * normal(rng), -0.2 + 0.05 * normal(rng)]
+            .map(|b: f64| b.clamp(-2.0, 2.0));
+        let accel_bias_mps2 = [0.01 * normal(rng), 0.01 * normal(rng), 0.01 * normal(rng)];
+        let accel_scale_error = [0.002 * normal(rng), 0.002 * normal(rng), 0.002 * normal(rng)];
+        let a1 = 1.0249e-5 * (1.0 + rng.random_range(-0.2..0.2));
+        let imu_clock = ClockModel { a0: t0_s + rng.random_range(0.2..0.8), a1, a2: 2.0e-11 * normal(rng) };
+        let gnss_outage = (duration_s >= 200.0).then(|| {
+            let start_s = (t0_s + 0.45 * duration_s).ceil();
+            let length_s = rng.random_range(45..=60) as f64;
+            Outage { start_s, silent_from_s: start_s + length_s - 10.0, end_s: start_s + length_s }
+        });
+        SensorErrors {
+            wheel_scale_true_m_per_pulse: Wheels::from_array(true_sf),
+            wheel_phase_pulses: Wheels::from_array(phase),
+            abs_time_offset_s: 0.000143,
+            abs_jitter_sigma_s: 3e-6,
+            abs_delay_probability: 0.05,
+            abs_delay_max_s: 0.0002,
+            abs_loss_probability: 0.004,
+            abs_pc_at_start_s: 36000.0 + rng.random_range(0.0..28800.0),
+            abs_pc_drift: 1.37e-4 * (1.0 + rng.random_range(-0.1..0.1)),
+            gyro_bias_deg_s,
+            gyro_bias_rw_deg_s_per_sqrt_s: 5.8e-4,
+            gyro_noise_deg_s: 0.1,
+            accel_bias_mps2,
+            accel_scale_error,
+            accel_noise_mps2: 0.006,
+            imu_temp_start_c: 22.0 + rng.random_range(0.0..1.0),
+            imu_clock,
+            event_time_sigma_s: 2e-5,
+            gnss_sigma_horizontal_m: 0.85,
+            gnss_sigma_vertical_m: 2.0,
+            gnss_tau_s: 100.0,
+            gnss_speed_sigma_mps: 0.05,
+            geoid_separation_m: 48.0,
+            gnss_outage,
+        }
+    }
+}

@@ -1,0 +1,14 @@
+//! Fuzz target: the POSEVENT parser must never panic, strict or lenient.
+#![no_main]
+
+use libfuzzer_sys::fuzz_target;
+use std::path::Path;
+use trasse_import::ImportOptions;
+
+fuzz_target!(|data: &[u8]| {
+    for lenient in [false, true] {
+        let o = ImportOptions { lenient };
+        let p = Path::new("POSEVENT1.TXT");
+        let _ = trasse_import::posevent::parse_posevent(data, p, &o);
+    }
+});

@@ -1,0 +1,131 @@
+//! End-to-end tests of `trasse convert`: a simulated drive from logs to every output,
+//! the JSON summary, and exit codes and clean output directories on bad input.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn trasse(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_trasse")).args(args).output().expect("trasse runs")
+}
+
+fn short_track() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/tracks/short.toml")
+}
+
+/// Simulates the short track (the whole drive, binary IMU) into `dir`.
+fn simulate(dir: &Path, seed: u64) {
+    let out = trasse(&[
+        "simulate",
+        "--track",
+        short_track().to_str().unwrap(),
+        "--out",
+        dir.to_str().unwrap(),
+        "--seed",
+        &seed.to_string(),
+        "--imu-binary",
+    ]);
+    assert!(out.status.success(), "simulate: {}", String::from_utf8_lossy(&out.stderr));
+}
+
+#[test]
+fn converts_a_simulated_drive_to_every_output() {
+    let tmp = tempfile::tempdir().unwrap();
+    let drive = tmp.path().join("drive");
+    let out_dir = tmp.path().join("out");
+    simulate(&drive, 3);
+    let out = trasse(&["convert", drive.to_str().unwrap(), "--out", out_dir.to_str().unwrap(), "--json"]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(0), "{stderr}");
+    // stderr is not a terminal here: no progress bar, nothing at all on success.
+    assert!(stderr.is_empty(), "{stderr}");
+    let summary: serde_json::Value = serde_json::from_slice(&out.stdout).expect("JSON summary on stdout");
+    let id = summary["drive_id"].as_str().unwrap();
+    assert_eq!(id, "sim-short-seed3");
+    let mut names: Vec<String> = std::fs::read_dir(&out_dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    let expected: Vec<String> =
+        ["adas.csv", "gdf.csv", "gpkg", "report.html", "xml"].iter().map(|e| format!("{id}.{e}")).collect();
+    assert_eq!(names, expected, "exactly the five outputs, no temporary files");
+    assert_eq!(summary["outputs"].as_array().unwrap().len(), 5);
+
+    // The LandXML reads back to an alignment as long as the recovered one (the writer may
+    // split a clothoid through zero curvature in two spirals); the track is 1500 m.
+    let back = trasse_export_landxml::read_file(out_dir.join(format!("{id}.xml"))).unwrap();
+    assert_eq!(back.len(), 1);
+    assert!(back[0].elements.len() as u64 >= summary["elements"].as_u64().unwrap());
+    let length = summary["length_m"].as_f64().unwrap();
+    assert!((back[0].length_m() - length).abs() < 0.01, "{} vs {length}", back[0].length_m());
+    assert!((length - 1500.0).abs() < 15.0, "recovered length {length}");
+    assert_eq!(summary["trajectory_source"], "fused");
+    // The drive has an SBET: the summary and the report carry the accuracy against it.
+    let acc = summary["accuracy"].as_array().unwrap();
+    let rms = acc.iter().find(|a| a["quantity"] == "horizontal position difference RMS").unwrap();
+    assert!(rms["value"].as_f64().unwrap() < 5.0, "{rms}");
+    let report = std::fs::read_to_string(out_dir.join(format!("{id}.report.html"))).unwrap();
+    assert_eq!(report.matches("<svg").count(), 4);
+    assert!(report.contains("horizontal position difference RMS") && report.contains("MOTION1.BIN"));
+
+    // The GeoPackage's drives row records the inputs' SHA-256 and the input digest.
+    let db = rusqlite::Connection::open(out_dir.join(format!("{id}.gpkg"))).unwrap();
+    let (files, settings): (String, String) = db
+        .query_row("SELECT source_files, settings FROM drives", [], |r| Ok((r.get(0)?, r.get(1)?)))
+        .unwrap();
+    assert!(files.contains("AUTO1.DAT") && files.contains("sha256"), "{files}");
+    assert!(settings.contains(summary["input_sha256"].as_str().unwrap()), "{settings}");
+}
+
+#[test]
+fn format_subset_and_quiet() {
+    let tmp = tempfile::tempdir().unwrap();
+    let drive = tmp.path().join("d");
+    let out_dir = tmp.path().join("o");
+    simulate(&drive, 1);
+    let out = trasse(&[
+        "convert",
+        drive.to_str().unwrap(),
+        "--out",
+        out_dir.to_str().unwrap(),
+        "--format",
+        "landxml,report",
+        "--quiet",
+    ]);
+    assert_eq!(out.status.code(), Some(0), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(out.stdout.is_empty() && out.stderr.is_empty());
+    let mut names: Vec<String> = std::fs::read_dir(&out_dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    assert_eq!(names, ["sim-short-seed1.report.html", "sim-short-seed1.xml"]);
+}
+
+#[test]
+fn bad_input_exits_2_and_writes_nothing() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out_dir = tmp.path().join("o");
+    let o = out_dir.to_str().unwrap();
+    let missing = trasse(&["convert", "no/such/drive", "--out", o]);
+    assert_eq!(missing.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&missing.stderr).contains("no/such/drive"));
+
+    let bad = tmp.path().join("bad");
+    std::fs::create_dir(&bad).unwrap();
+    std::fs::write(bad.join("AUTO1.DAT"), "not an ABS record\n").unwrap();
+    let b = bad.to_str().unwrap();
+    let out = trasse(&["convert", b, "--out", o]);
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("AUTO1.DAT:1") && err.contains("import failed"), "{err}");
+
+    let fmt = trasse(&["convert", b, "--out", o, "--format", "landxml,nope"]);
+    assert_eq!(fmt.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&fmt.stderr).contains("unknown format \"nope\""));
+    let crs = trasse(&["convert", b, "--out", o, "--crs", "EPSG:999999"]);
+    assert_eq!(crs.status.code(), Some(2));
+    let van = trasse(&["convert", b, "--out", o, "--van", "no/van.toml"]);
+    assert_eq!(van.status.code(), Some(2));
+    assert!(!out_dir.exists() || std::fs::read_dir(&out_dir).unwrap().next().is_none(), "nothing written");
+}
