@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Drive report check: the sample report of trasse-export-report (example write_sample:
+# Drive report check: the sample report of trasse-export-report (example write_report_sample:
 # a 2.9 km drive built with Alignment::from_chain) renders in headless Chromium. The
 # screenshot must be a 1200×2000 PNG carrying far more detail than a blank page, and the
 # DOM Chromium builds must hold the four inline SVG plots (map, curvature, heading, height).
@@ -14,7 +14,7 @@ done
 
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
-cargo run --release -q -p trasse-export-report --example write_sample -- "$tmp/sample.report.html"
+cargo run --release -q -p trasse-export-report --example write_report_sample -- "$tmp/sample.report.html"
 
 flags=(--headless --no-sandbox --disable-gpu --disable-quic --no-first-run --disable-background-networking
        --disable-component-update --disable-sync --window-size=1200,2000)
