@@ -292,6 +292,7 @@ pub struct Foot {
 pub struct Projector<'a> {
     alignment: &'a Alignment,
     coarse: Vec<(f64, f64, f64)>,
+    spacing_m: f64,
     cell_m: f64,
     grid: HashMap<(i64, i64), Vec<usize>>,
 }
@@ -310,15 +311,21 @@ impl<'a> Projector<'a> {
         for (i, c) in coarse.iter().enumerate() {
             grid.entry(cell(c.1, c.2, cell_m)).or_default().push(i);
         }
-        Projector { alignment, coarse, cell_m, grid }
+        Projector { alignment, coarse, spacing_m: spacing, cell_m, grid }
     }
 
-    /// The coarse sample nearest to a point: rings of grid cells outward, then (for
-    /// points far from the alignment) all samples.
-    fn nearest(&self, e: f64, n: f64) -> usize {
+    /// Starting stations for the foot search: the nearest coarse sample of every
+    /// stretch of the alignment that passes about as close to the point as the
+    /// nearest one. Where a road crosses or runs beside itself, the coarse sample
+    /// nearest to a point may lie on the other branch, so each branch is searched.
+    fn starts(&self, e: f64, n: f64) -> Vec<f64> {
         let (ci, cj) = cell(e, n, self.cell_m);
         let d2 = |k: usize| (self.coarse[k].1 - e).powi(2) + (self.coarse[k].2 - n).powi(2);
-        let mut best: Option<(f64, usize)> = None;
+        // Within this distance of the nearest sample a branch's own nearest sample
+        // may still hold the true foot point (samples are `spacing` apart).
+        let margin = 2.0 * self.spacing_m;
+        let mut found: Vec<(usize, f64)> = vec![];
+        let mut best = f64::INFINITY;
         for ring in 0..=MAX_RINGS {
             for di in -ring..=ring {
                 for dj in -ring..=ring {
@@ -326,27 +333,58 @@ impl<'a> Projector<'a> {
                         continue;
                     }
                     for &k in self.grid.get(&(ci + di, cj + dj)).into_iter().flatten() {
-                        if best.is_none_or(|b| d2(k) < b.0) {
-                            best = Some((d2(k), k));
-                        }
+                        let d = d2(k).sqrt();
+                        best = best.min(d);
+                        found.push((k, d));
                     }
                 }
             }
             // Samples outside rings 0..=ring are at least ring·cell away.
-            if let Some((dist2, k)) = best {
-                if dist2.sqrt() <= ring as f64 * self.cell_m {
-                    return k;
-                }
+            if best + margin <= ring as f64 * self.cell_m {
+                return self.branch_starts(found, best + margin);
             }
         }
-        (0..self.coarse.len()).min_by(|&a, &b| d2(a).total_cmp(&d2(b))).unwrap_or(0)
+        let all = (0..self.coarse.len()).map(|k| (k, d2(k).sqrt())).collect::<Vec<_>>();
+        let best = all.iter().map(|c| c.1).fold(f64::INFINITY, f64::min);
+        self.branch_starts(all, best + margin)
     }
 
-    /// The foot point of `p` on the alignment.
+    /// The nearest sample of each run of consecutive samples within `limit_m`.
+    fn branch_starts(&self, mut found: Vec<(usize, f64)>, limit_m: f64) -> Vec<f64> {
+        found.retain(|c| c.1 <= limit_m);
+        found.sort_by_key(|c| c.0);
+        let mut starts: Vec<(usize, f64)> = vec![];
+        for (k, d) in found {
+            match starts.last_mut() {
+                Some(last) if k <= last.0 + 2 || (k - last.0) as f64 * self.spacing_m <= 2.0 * limit_m => {
+                    if d < last.1 {
+                        *last = (k, d);
+                    }
+                }
+                _ => starts.push((k, d)),
+            }
+        }
+        starts.into_iter().map(|(k, _)| self.coarse[k].0).collect()
+    }
+
+    /// The foot point of `p` on the alignment: of the feet reached from every
+    /// branch near `p`, the nearest one.
     pub fn project(&self, p: &Pose) -> Foot {
+        let mut best: Option<(Foot, f64)> = None;
+        for s in self.starts(p.easting_m, p.northing_m) {
+            let (f, dist) = self.foot_from(p, s);
+            if best.is_none_or(|b| dist < b.1) {
+                best = Some((f, dist));
+            }
+        }
+        best.map_or_else(|| self.foot_from(p, self.alignment.sta_start_m).0, |b| b.0)
+    }
+
+    /// Newton's method for the foot point from station `s`, and the distance of `p`
+    /// from it, m.
+    fn foot_from(&self, p: &Pose, mut s: f64) -> (Foot, f64) {
         let a = self.alignment;
         let (lo, hi) = (a.sta_start_m, a.sta_end_m());
-        let mut s = self.coarse[self.nearest(p.easting_m, p.northing_m)].0;
         let mut along = 0.0;
         let mut offset = 0.0;
         for _ in 0..50 {
@@ -366,7 +404,8 @@ impl<'a> Projector<'a> {
             }
         }
         let clamped = (s <= lo || s >= hi) && along.abs() > 1e-6;
-        Foot { station_m: s, offset_m: offset, inside: !clamped }
+        let dist = if clamped { along.hypot(offset) } else { offset.abs() };
+        (Foot { station_m: s, offset_m: offset, inside: !clamped }, dist)
     }
 }
 

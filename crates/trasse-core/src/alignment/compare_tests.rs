@@ -166,3 +166,23 @@ fn shorter_other_alignment_counts_samples_beyond_the_design() {
     let back: Comparison = serde_json::from_str(&json).unwrap();
     assert_eq!(back.pairs, c.pairs);
 }
+
+/// A loop that crosses its own first tangent at a shallow angle: near the crossing,
+/// the coarse sample nearest to a point of one branch lies on the other, and the
+/// foot must still be found on the branch the point belongs to.
+#[test]
+fn self_crossing_alignment_against_itself_agrees_exactly() {
+    let turn = 2.0 * std::f64::consts::PI - 0.2;
+    let specs = [
+        Line { length_m: 600.0 },
+        Arc { length_m: 100.0 * turn, curvature_per_m: 1.0 / 100.0 },
+        Line { length_m: 600.0 },
+    ];
+    let d = chain("loop", Pose::new(0.0, 0.0, 0.0), 0.0, &specs);
+    // The loop's last line crosses its first one.
+    let (a, b) = (d.elements[0].start, d.elements[2].end());
+    let crossing = (a.easting_m - b.easting_m).hypot(a.northing_m - b.northing_m);
+    assert!(crossing > 50.0, "the lines end apart: {crossing}");
+    let c = compare_with_spacing(&d, &d, 0.25);
+    assert!(c.lateral.max_abs_m < 1e-6, "{:?}", c.lateral);
+}
