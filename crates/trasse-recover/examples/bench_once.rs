@@ -1,5 +1,7 @@
 //! One timed recovery of `N` positions (default 10 000) along the benchmark's random
-//! design, for profiling: `cargo run --release --example bench_once -- 100000`.
+//! design, for profiling: `cargo run --release --example bench_once -- 100000`. With
+//! `BENCH_WORST` set, it also prints where the recovered alignment lies furthest from
+//! the design, the element pairs around that spot and the design elements not found.
 
 #[path = "../benches/common/mod.rs"]
 mod common;
@@ -23,4 +25,28 @@ fn main() {
         c.lateral.max_abs_m,
         rec.residual_rms_m
     );
+    if std::env::var_os("BENCH_WORST").is_some() {
+        let at = c.lateral.max_at_design_station_m;
+        println!("worst at design station {at:.1} m ({:+.3} m)", c.lateral.max_signed_m);
+        for p in c.pairs.iter().filter(|p| (p.design_sta_start_m - at).abs() < 700.0) {
+            println!(
+                "  pair d{} o{} {:?}/{:?} sta {:.1}/{:.1} L {:.1}/{:.1} R {:?}/{:?} shift {:.2} {:.2}",
+                p.design_index,
+                p.other_index,
+                p.design_kind,
+                p.other_kind,
+                p.design_sta_start_m,
+                p.other_sta_start_m,
+                p.design_length_m,
+                p.other_length_m,
+                p.design_radius_m,
+                p.other_radius_m,
+                p.start_shift_m,
+                p.end_shift_m
+            );
+        }
+        for m in c.missing.iter() {
+            println!("  missing {:?} at {:.1} L {:.1} R {:?}", m.kind, m.sta_start_m, m.length_m, m.radius_m);
+        }
+    }
 }

@@ -178,17 +178,23 @@ impl Chain {
         let mut x = self.start;
         for k in 0..self.pieces.len() {
             xs.push(x);
-            let law = self.law(k, &x);
-            let p = &mut self.pieces[k];
-            if p.kind != ElementKind::Line {
-                p.kappa = law.k_out;
-            }
-            let mut m = Moments::new(x[2], law);
-            m.advance(p.length_m);
-            x = State::new(x[0] + m.d[0], x[1] + m.d[1], m.theta(p.length_m), law.k_out, law.b);
+            x = self.end_state(k, &x);
         }
         xs.push(x);
         xs
+    }
+
+    /// The state at the end of piece `k` entered with state `x`, writing an inherited
+    /// curvature back into the piece.
+    pub fn end_state(&mut self, k: usize, x: &State) -> State {
+        let law = self.law(k, x);
+        let p = &mut self.pieces[k];
+        if p.kind != ElementKind::Line {
+            p.kappa = law.k_out;
+        }
+        let mut m = Moments::new(x[2], law);
+        m.advance(p.length_m);
+        State::new(x[0] + m.d[0], x[1] + m.d[1], m.theta(p.length_m), law.k_out, law.b)
     }
 }
 

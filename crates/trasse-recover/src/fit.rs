@@ -5,7 +5,7 @@
 //! every piece's parameters from the same structure (forward information and backward
 //! value-function Hessians, i.e. a Rauch–Tung–Striebel smoother over the pieces).
 
-use crate::chain::{Chain, Moments, State, ZVec, NU, NX, NZ};
+use crate::chain::{Chain, Moments, Piece, State, ZVec, NU, NX, NZ};
 use nalgebra::{SMatrix, SVector};
 
 /// Traces on stderr: one line per Levenberg–Marquardt iteration (`TRASSE_DEBUG_LM`)
@@ -58,6 +58,8 @@ pub struct Stage {
     pub f: SMatrix<f64, NX, NZ>,
     /// Whether the second control is free.
     pub has_kappa: bool,
+    /// Whether the piece is at (about) the shortest length the fit allows.
+    pub at_min_length: bool,
     /// Weighted squared residuals of this stage.
     pub cost: f64,
     /// Points on this piece.
@@ -188,6 +190,21 @@ const SZ: [f64; NZ] = [1.0, 1.0, 1e-3, 1e-5, 1e-6, 1.0, 1e-5];
 /// no second quadrature step (so a converged point costs one step of
 /// [`Moments::advance`]).
 pub fn evaluate(chain: &mut Chain, pts: &Points, idx: &[usize], feet: &mut [f64], setup: &Setup) -> Eval {
+    evaluate_within(chain, pts, idx, feet, setup, f64::INFINITY)
+}
+
+/// [`evaluate`] that gives up, with an infinite cost and partly updated feet, as soon
+/// as the cost exceeds `limit`: a trial step worse than the current parameters is
+/// rejected whatever its cost, and a wild one (feet tens of metres off, running
+/// moments restarted point after point) would cost many evaluations' time.
+fn evaluate_within(
+    chain: &mut Chain,
+    pts: &Points,
+    idx: &[usize],
+    feet: &mut [f64],
+    setup: &Setup,
+    limit: f64,
+) -> Eval {
     let xs = chain.propagate();
     let sta = chain.stations();
     let k_n = chain.pieces.len();
@@ -246,6 +263,7 @@ pub fn evaluate(chain: &mut Chain, pts: &Points, idx: &[usize], feet: &mut [f64]
             g: ZVec::zeros(),
             f: SMatrix::zeros(),
             has_kappa: law.has_kappa,
+            at_min_length: l <= 1.5 * MIN_LENGTH_M,
             cost: 0.0,
             points: 0,
             sum_sq_m2: 0.0,
@@ -322,6 +340,9 @@ pub fn evaluate(chain: &mut Chain, pts: &Points, idx: &[usize], feet: &mut [f64]
             v += delta;
             feet[j] = sta[k] + v;
         }
+        if cost + st.cost > limit {
+            return Eval { cost: f64::INFINITY, residuals, stages };
+        }
         lower.add_to(&mut st.h, &mut st.g);
         mo.advance(l);
         st.f = mo.end_jacobian();
@@ -354,8 +375,10 @@ fn scaled(st: &Stage) -> (SMatrix<f64, NZ, NZ>, ZVec, SMatrix<f64, NX, NZ>) {
 pub struct Step {
     /// Change of the start state.
     pub dx0: State,
-    /// Change of every piece's controls.
+    /// Change of every piece's controls (open loop, along the linear model's states).
     pub du: Vec<[f64; NU]>,
+    /// Every piece's control law in scaled units, `δu = kv + K·δx`.
+    gains: Vec<(SMatrix<f64, NU, NX>, SVector<f64, NU>)>,
     /// `gᵀδ` of the undamped model.
     pub linear: f64,
     /// `δᵀHδ` of the undamped model.
@@ -388,12 +411,18 @@ pub fn solve_step(stages: &[Stage], setup: &Setup, mu: f64) -> Option<Step> {
         let mut quu: Mu = h.fixed_view::<NU, NU>(NX, NX) + b.transpose() * p * b;
         let qx = g.fixed_view::<NX, 1>(0, 0) + a.transpose() * q;
         let mut qu: SVector<f64, NU> = g.fixed_view::<NU, 1>(NX, 0) + b.transpose() * q;
-        if !st.has_kappa {
-            qux.row_mut(1).fill(0.0);
-            quu.row_mut(1).fill(0.0);
-            quu.column_mut(1).fill(0.0);
-            quu[(1, 1)] = 1.0;
-            qu[1] = 0.0;
+        // A piece at its shortest length that the model would shorten further is
+        // held there (an active bound): otherwise the step, cut at the bound, falls
+        // short of the model's prediction and every direction gets damped.
+        let held_length = st.at_min_length && qu[0] > 0.0;
+        for (i, held) in [(0, held_length), (1, !st.has_kappa)] {
+            if held {
+                qux.row_mut(i).fill(0.0);
+                quu.row_mut(i).fill(0.0);
+                quu.column_mut(i).fill(0.0);
+                quu[(i, i)] = 1.0;
+                qu[i] = 0.0;
+            }
         }
         // Marquardt scaling plus a Levenberg term, so that parameters the data barely
         // see (a piece shorter than the point spacing) cannot take huge steps.
@@ -438,7 +467,7 @@ pub fn solve_step(stages: &[Stage], setup: &Setup, mu: f64) -> Option<Step> {
         dx = a * dx + b * u;
         max_shift_m = max_shift_m.max(dx[0].hypot(dx[1]));
     }
-    Some(Step { dx0, du, linear, quadratic, max_shift_m })
+    Some(Step { dx0, du, gains, linear, quadratic, max_shift_m })
 }
 
 /// Largest fraction of a step that stays within a trust region: no piece boundary
@@ -448,8 +477,8 @@ pub fn solve_step(stages: &[Stage], setup: &Setup, mu: f64) -> Option<Step> {
 fn step_limit(chain: &Chain, step: &Step, radius_m: f64) -> f64 {
     let mut ratio: f64 = step.max_shift_m / radius_m;
     for (p, d) in chain.pieces.iter().zip(&step.du) {
-        ratio =
-            ratio.max(d[0].abs() / (0.5 * p.length_m + 5.0)).max(d[1].abs() / (0.5 * p.kappa.abs() + 2e-4));
+        let bound = control_bounds(p);
+        ratio = ratio.max(d[0].abs() / bound[0]).max(d[1].abs() / bound[1]);
     }
     if ratio > 1.0 {
         1.0 / ratio
@@ -458,20 +487,40 @@ fn step_limit(chain: &Chain, step: &Step, radius_m: f64) -> f64 {
     }
 }
 
-/// Applies `α` times a step to a chain (lengths kept ≥ [`MIN_LENGTH_M`]).
+/// Largest change of a piece's length and curvature in one step.
+fn control_bounds(p: &Piece) -> [f64; NU] {
+    [0.5 * p.length_m + 5.0, 0.5 * p.kappa.abs() + 2e-4]
+}
+
+/// Applies `α` times a step to a chain (lengths kept ≥ [`MIN_LENGTH_M`]) as the
+/// closed-loop rollout of iterative LQR / DDP (Li & Todorov 2004; Mayne 1966): each
+/// piece's controls follow the step's feedback law on the state the chain actually
+/// reaches, `δuₖ = α·kvₖ + Kₖ·(x̂ₖ − x̄ₖ)`, not the state the linear model predicted.
+/// Along kilometres of single-shooting chain the linear model's heading and position
+/// errors would otherwise accumulate downstream (second-order terms of rotations with
+/// long lever arms), so that a step good piece by piece fails as a whole and
+/// Levenberg–Marquardt has to damp every direction.
 pub fn apply_step(chain: &mut Chain, step: &Step, alpha: f64, setup: &Setup, stages: &[Stage]) {
+    let before = chain.propagate();
     let free = free_start(setup);
     for i in 0..NX {
         if free[i] {
             chain.start[i] += alpha * step.dx0[i];
         }
     }
-    for (k, d) in step.du.iter().enumerate() {
+    let mut x = chain.start;
+    for (k, (kk, kv)) in step.gains.iter().enumerate() {
+        let dev = SVector::<f64, NX>::from_fn(|r, _| (x[r] - before[k][r]) / SZ[r]);
+        let u = kv * alpha + kk * dev;
         let p = &mut chain.pieces[k];
-        p.length_m = (p.length_m + alpha * d[0]).max(MIN_LENGTH_M);
+        // The feedback answers the deviations of the states, which the trust region
+        // does not bound: its controls are held within the open-loop step's bounds.
+        let bound = control_bounds(p);
+        p.length_m = (p.length_m + (u[0] * SZ[NX]).clamp(-bound[0], bound[0])).max(MIN_LENGTH_M);
         if stages[k].has_kappa {
-            p.kappa += alpha * d[1];
+            p.kappa += (u[1] * SZ[NX + 1]).clamp(-bound[1], bound[1]);
         }
+        x = chain.end_state(k, &x);
     }
 }
 
@@ -542,7 +591,7 @@ pub fn fit(
         let mut trial = chain.clone();
         apply_step(&mut trial, &step, alpha, setup, &eval.stages);
         trial_feet.copy_from_slice(feet);
-        let te = evaluate(&mut trial, pts, idx, &mut trial_feet, setup);
+        let te = evaluate_within(&mut trial, pts, idx, &mut trial_feet, setup, eval.cost);
         evaluations += 1;
         let gain = eval.cost - te.cost;
         let rho = if predicted > 0.0 { gain / predicted } else { -1.0 };

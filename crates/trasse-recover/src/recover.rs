@@ -471,6 +471,11 @@ fn sequential_init(chain: &mut Chain, pts: &Points, feet: &mut [f64], estimate_b
     if k_n <= INIT_WINDOW {
         return;
     }
+    // The state and station at piece `at`, carried forward piece by piece, and the
+    // feet from `frontier` on, which lag by `pending` m the stations of the pieces
+    // refitted so far: no pass over the whole chain or all the points per window.
+    let (mut at, mut x_at, mut sta_at) = (0usize, chain.start, 0.0);
+    let mut feet = LaggingFeet { feet, frontier: 0, pending: 0.0 };
     let mut lo = 0;
     while lo < k_n {
         // Each later window starts INIT_BACK pieces behind `lo`, from the chain's own
@@ -478,15 +483,20 @@ fn sequential_init(chain: &mut Chain, pts: &Points, feet: &mut [f64], estimate_b
         // off the data, so nothing drifts, and the chain stays one G1/G2 curve.
         let w0 = lo.saturating_sub(if lo == 0 { 0 } else { INIT_BACK });
         let hi = (lo + INIT_WINDOW).min(k_n);
-        let xs = chain.propagate();
-        let sta = chain.stations();
-        let s0 = sta[w0];
-        let a = if w0 == 0 { 0 } else { feet.partition_point(|&f| f < s0) };
-        let b = if hi == k_n { feet.len() } else { feet.partition_point(|&f| f < sta[hi]) };
+        while at < w0 {
+            x_at = chain.end_state(at, &x_at);
+            sta_at += chain.pieces[at].length_m;
+            at += 1;
+        }
+        let s0 = sta_at;
+        let sta_of = |k: usize| s0 + chain.pieces[w0..k].iter().map(|p| p.length_m).sum::<f64>();
+        let a = if w0 == 0 { 0 } else { feet.partition(s0) };
+        let b = if hi == k_n { feet.len() } else { feet.partition(sta_of(hi)) };
+        feet.settle(b);
         if b > a + 3 {
             let idx: Vec<usize> = (a..b).collect();
-            let mut wfeet: Vec<f64> = feet[a..b].iter().map(|f| f - s0).collect();
-            let mut w = Chain { start: xs[w0], pieces: chain.pieces[w0..hi].to_vec() };
+            let mut wfeet: Vec<f64> = feet.feet[a..b].iter().map(|f| f - s0).collect();
+            let mut w = Chain { start: x_at, pieces: chain.pieces[w0..hi].to_vec() };
             let setup = Setup {
                 anchor_first: w0 == 0,
                 anchor_last: hi == k_n,
@@ -495,7 +505,6 @@ fn sequential_init(chain: &mut Chain, pts: &Points, feet: &mut [f64], estimate_b
                 free_start_kappa: w0 == 0 && w.start_kappa_free(),
                 fixed_start: w0 > 0,
             };
-            let old_end = sta.get(hi).copied().unwrap_or_else(|| chain.length_m());
             let o = fit(&mut w, pts, &idx, &mut wfeet, &setup, 10);
             if crate::debug::enabled() {
                 eprintln!(
@@ -507,28 +516,67 @@ fn sequential_init(chain: &mut Chain, pts: &Points, feet: &mut [f64], estimate_b
             }
             if w0 == 0 {
                 chain.start = w.start;
+                x_at = w.start;
             }
             // Keep up to the middle of the window (seen with data on both sides); the
             // next window refits the rest from there. The last window keeps everything.
             let keep_to = if hi == k_n { hi } else { lo + INIT_WINDOW / 2 };
             let keep = keep_to - w0;
-            let keep_end_old = sta.get(keep_to).copied().unwrap_or(old_end);
+            let keep_end_old = sta_of(keep_to);
             chain.pieces[w0..keep_to].copy_from_slice(&w.pieces[..keep]);
             let keep_end_new = s0 + w.pieces[..keep].iter().map(|p| p.length_m).sum::<f64>();
-            let c = if hi == k_n { b } else { feet.partition_point(|&f| f < keep_end_old) };
-            for (f, wf) in feet[a..c].iter_mut().zip(&wfeet) {
+            let c = if hi == k_n { b } else { feet.partition(keep_end_old) };
+            for (f, wf) in feet.feet[a..c].iter_mut().zip(&wfeet) {
                 *f = wf + s0;
             }
             // Points further on keep their place relative to the kept pieces' end.
-            let shift = keep_end_new - keep_end_old;
-            for f in feet[c..].iter_mut() {
-                *f += shift;
-            }
+            feet.shift_from(c, keep_end_new - keep_end_old);
         }
         if hi == k_n {
             break;
         }
         lo += INIT_WINDOW / 2;
+    }
+    feet.settle(feet.len());
+}
+
+/// Foot stations of which those from `frontier` on still lack `pending` m: shifts of
+/// everything beyond a point, applied lazily.
+struct LaggingFeet<'a> {
+    feet: &'a mut [f64],
+    frontier: usize,
+    pending: f64,
+}
+
+impl LaggingFeet<'_> {
+    fn len(&self) -> usize {
+        self.feet.len()
+    }
+
+    /// The first index whose (shifted) foot station is not below `station_m` (feet
+    /// are nearly monotone).
+    fn partition(&self, station_m: f64) -> usize {
+        let settled = self.feet[..self.frontier].partition_point(|&f| f < station_m);
+        if settled < self.frontier {
+            return settled;
+        }
+        let pending = self.pending;
+        self.frontier + self.feet[self.frontier..].partition_point(|&f| f + pending < station_m)
+    }
+
+    /// Applies the pending shift to the feet before `to`.
+    fn settle(&mut self, to: usize) {
+        if to > self.frontier {
+            self.feet[self.frontier..to].iter_mut().for_each(|f| *f += self.pending);
+            self.frontier = to;
+        }
+    }
+
+    /// Shifts the feet from index `from` on by `shift_m`.
+    fn shift_from(&mut self, from: usize, shift_m: f64) {
+        self.settle(from);
+        self.feet[from..self.frontier].iter_mut().for_each(|f| *f += shift_m);
+        self.pending += shift_m;
     }
 }
 
