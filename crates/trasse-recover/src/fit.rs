@@ -39,6 +39,10 @@ pub struct Setup {
     pub anchor_last: bool,
     /// Weak prior `(E, N, σ)` on the start position (windows, whose start is free).
     pub start_prior: Option<(f64, f64, f64)>,
+    /// Prior on the end pose: `(E, N, θ)` and their σ (m, m, rad). A window refitted
+    /// inside a chain ends where the chain continues from, so that nothing downstream
+    /// has to move.
+    pub end_prior: Option<([f64; 3], [f64; 3])>,
     /// Whether the curvature bias `b` is estimated.
     pub free_bias: bool,
     /// Whether the start curvature is free (clothoid or arc first).
@@ -346,6 +350,18 @@ fn evaluate_within(
         lower.add_to(&mut st.h, &mut st.g);
         mo.advance(l);
         st.f = mo.end_jacobian();
+        if let (Some((target, sigma)), true) = (setup.end_prior, k + 1 == k_n) {
+            let end = xs[k_n];
+            for r in 0..3 {
+                let diff =
+                    if r == 2 { trasse_core::angle::wrap_pi(end[r] - target[r]) } else { end[r] - target[r] };
+                let res = diff / sigma[r];
+                let jr: ZVec = st.f.row(r).transpose() / sigma[r];
+                st.h += jr * jr.transpose();
+                st.g += jr * res;
+                st.cost += res * res;
+            }
+        }
         cost += st.cost;
         stages.push(st);
     }
@@ -786,6 +802,7 @@ mod tests {
             anchor_first: true,
             anchor_last: true,
             start_prior: None,
+            end_prior: None,
             free_bias: false,
             free_start_kappa: false,
             fixed_start: false,

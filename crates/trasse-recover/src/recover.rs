@@ -374,6 +374,7 @@ fn fit_model(prep: &Prepared, opts: &RecoverOptions, estimate_bias: bool, dr_pri
         anchor_first: true,
         anchor_last: true,
         start_prior: None,
+        end_prior: None,
         free_bias: estimate_bias,
         free_start_kappa: ch.start_kappa_free(),
         fixed_start: false,
@@ -461,6 +462,10 @@ const BIAS_MIN_SIGMAS: f64 = 3.0;
 /// Pieces per window of [`sequential_init`].
 const INIT_WINDOW: usize = 8;
 
+/// Iterations per window of [`sequential_init`]: most take 3–5, but a window that
+/// ends off the data hands a bad held start to the next one, and so on downstream.
+const INIT_MAX_ITERATIONS: usize = 30;
+
 /// Fits the chain window by window from the start (each window starting near where
 /// the windows before it ended, half of each window refitted by the next), so
 /// that the single-shooting chain follows the data before the global fit: errors of
@@ -501,11 +506,12 @@ fn sequential_init(chain: &mut Chain, pts: &Points, feet: &mut [f64], estimate_b
                 anchor_first: w0 == 0,
                 anchor_last: hi == k_n,
                 start_prior: None,
+                end_prior: None,
                 free_bias: estimate_bias && w0 == 0,
                 free_start_kappa: w0 == 0 && w.start_kappa_free(),
                 fixed_start: w0 > 0,
             };
-            let o = fit(&mut w, pts, &idx, &mut wfeet, &setup, 10);
+            let o = fit(&mut w, pts, &idx, &mut wfeet, &setup, INIT_MAX_ITERATIONS);
             if crate::debug::enabled() {
                 eprintln!(
                     "init window {w0}..{hi} at {s0:.0} m: {} points, cost/point {:.3e}, {} it",

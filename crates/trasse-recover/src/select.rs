@@ -238,6 +238,7 @@ fn fit_window(
         anchor_first: lo == 0 && global.anchor_first,
         anchor_last: hi == chain.pieces.len() && global.anchor_last,
         start_prior: (lo > 0).then(|| (xs[lo][0], xs[lo][1], 1.0)),
+        end_prior: None,
         free_bias: false,
         free_start_kappa: w.start_kappa_free(),
         fixed_start: false,

@@ -4,7 +4,7 @@
 
 use super::{bias_of, evidence, noise_model, Observed, DR_TANGENT_KAPPA, MAX_DESIGN_KAPPA};
 use crate::chain::Chain;
-use crate::fit::{fit, FitOutcome, Points, Setup};
+use crate::fit::{evaluate, fit, FitOutcome, Points, Setup};
 use crate::resegment::{misfits, split_piece, CellSegmentation};
 use crate::select::{apply_edits, parameter_count, propose_edits};
 use crate::RecoverOptions;
@@ -27,6 +27,7 @@ impl SelectionContext<'_> {
             anchor_first: true,
             anchor_last: true,
             start_prior: None,
+            end_prior: None,
             free_bias: self.estimate_bias,
             free_start_kappa: ch.start_kappa_free(),
             fixed_start: false,
@@ -135,8 +136,16 @@ impl SelectionContext<'_> {
                     break;
                 }
                 let Some(mut cand) = split_piece(chain, k, cells) else { continue };
-                let mut cand_feet = feet.to_vec();
                 let setup = self.setup(&cand);
+                let mut settled = cand.clone();
+                self.settle_locally(chain, &mut settled, feet, k, 1);
+                // Held to an end pose that the misfit itself may have put off the data,
+                // the window can also end up worse: start from the better of the two.
+                let cost = |ch: &mut Chain| evaluate(ch, self.pts, self.idx, &mut feet.to_vec(), &setup).cost;
+                if cost(&mut settled) < cost(&mut cand) {
+                    cand = settled;
+                }
+                let mut cand_feet = feet.to_vec();
                 let cand_out =
                     fit(&mut cand, self.pts, self.idx, &mut cand_feet, &setup, self.opts.max_iterations);
                 crate::debug::log(|| {
@@ -164,6 +173,52 @@ impl SelectionContext<'_> {
         }
     }
 }
+
+impl SelectionContext<'_> {
+    /// Fits the pieces of `cand` that replaced pieces `first..first + count_old` of
+    /// `old`, with one neighbour on either side, to the points on them: from the
+    /// state `old` has at the window's start (held) to the one it has at the window's
+    /// end (a tight prior). Pieces cut from a segmentation of the curvature turn by
+    /// a little more or less than the piece they replace, and that alone would swing
+    /// the whole chain downstream far off the data before the global fit.
+    fn settle_locally(&self, old: &Chain, cand: &mut Chain, feet: &[f64], first: usize, count_old: usize) {
+        let count_new = cand.pieces.len() + count_old - old.pieces.len();
+        let lo = first.saturating_sub(1);
+        let hi_new = (first + count_new + 1).min(cand.pieces.len());
+        let hi_old = hi_new + count_old - count_new;
+        let xs = old.clone().propagate();
+        let sta = old.stations();
+        let s0 = sta[lo];
+        let a = if lo == 0 { 0 } else { feet.partition_point(|&f| f < s0) };
+        let at_end = hi_old >= old.pieces.len();
+        let b = if at_end { feet.len() } else { feet.partition_point(|&f| f < sta[hi_old]) };
+        if b <= a + 3 {
+            return;
+        }
+        let idx: Vec<usize> = self.idx[a..b].to_vec();
+        let mut wfeet: Vec<f64> = feet[a..b].iter().map(|f| f - s0).collect();
+        let mut w = Chain { start: xs[lo], pieces: cand.pieces[lo..hi_new].to_vec() };
+        let end = xs[hi_old];
+        let setup = Setup {
+            anchor_first: lo == 0,
+            anchor_last: at_end,
+            start_prior: None,
+            end_prior: (!at_end).then_some(([end[0], end[1], end[2]], SETTLE_END_SIGMA)),
+            free_bias: false,
+            free_start_kappa: lo == 0 && w.start_kappa_free(),
+            fixed_start: lo > 0,
+        };
+        fit(&mut w, self.pts, &idx, &mut wfeet, &setup, self.opts.max_iterations);
+        if lo == 0 {
+            cand.start = w.start;
+        }
+        cand.pieces.splice(lo..hi_new, w.pieces);
+    }
+}
+
+/// σ of the end pose (m, m, rad) that [`SelectionContext::settle_locally`] holds a
+/// window to: about what the fitted chain itself knows of its pose.
+const SETTLE_END_SIGMA: [f64; 3] = [0.02, 0.02, 2e-5];
 
 /// Kinds and lengths (to 0.1 m) of a chain's pieces: equal for the same model.
 type Signature = Vec<(ElementKind, i64)>;
