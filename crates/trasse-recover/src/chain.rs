@@ -65,6 +65,12 @@ pub struct Chain {
     pub start: State,
     /// The pieces in order.
     pub pieces: Vec<Piece>,
+    /// Kind of the piece before the first, when the chain is a window of a longer one:
+    /// an arc after a clothoid inherits its curvature there too.
+    pub kind_before: Option<ElementKind>,
+    /// Kind of the piece after the last, when the chain is a window of a longer one:
+    /// a clothoid before a line ends at zero curvature there too.
+    pub kind_after: Option<ElementKind>,
 }
 
 /// Curvature law of one piece, `κ(w) = k0 + c·w + b`, and its dependence on the
@@ -90,9 +96,35 @@ pub struct Law {
 }
 
 impl Chain {
+    /// A whole chain from its start state and pieces.
+    pub fn new(start: State, pieces: Vec<Piece>) -> Self {
+        Chain { start, pieces, kind_before: None, kind_after: None }
+    }
+
+    /// Pieces `lo..hi` as a chain of their own from state `start`, the same G2 laws at
+    /// its ends as inside this chain: refitted on its own, a window must not move
+    /// what the whole chain holds fixed (an inherited curvature, a zero one).
+    pub fn window(&self, lo: usize, hi: usize, start: State) -> Chain {
+        Chain {
+            start,
+            pieces: self.pieces[lo..hi].to_vec(),
+            kind_before: if lo == 0 { self.kind_before } else { Some(self.pieces[lo - 1].kind) },
+            kind_after: if hi >= self.pieces.len() { self.kind_after } else { Some(self.pieces[hi].kind) },
+        }
+    }
+
+    /// Kind of the piece before piece `k`, in this chain or before its start.
+    fn kind_ahead_of(&self, k: usize) -> Option<ElementKind> {
+        if k == 0 {
+            self.kind_before
+        } else {
+            Some(self.pieces[k - 1].kind)
+        }
+    }
+
     /// Whether piece `k` inherits its curvature from a preceding clothoid (arcs).
     pub fn inherits(&self, k: usize) -> bool {
-        k > 0 && self.pieces[k].kind == ElementKind::Arc && self.pieces[k - 1].kind == ElementKind::Clothoid
+        self.pieces[k].kind == ElementKind::Arc && self.kind_ahead_of(k) == Some(ElementKind::Clothoid)
     }
 
     /// Whether the start curvature `κ` of the chain is a free parameter.
@@ -128,7 +160,8 @@ impl Chain {
                 has_kappa: true,
             },
             ElementKind::Clothoid => {
-                let next_line = self.pieces.get(k + 1).is_some_and(|n| n.kind == ElementKind::Line);
+                let next = self.pieces.get(k + 1).map(|n| n.kind).or(self.kind_after);
+                let next_line = next == Some(ElementKind::Line);
                 let k1 = if next_line { 0.0 } else { p.kappa };
                 let l = p.length_m;
                 let c = (k1 - x[XK]) / l;
@@ -422,16 +455,44 @@ mod tests {
 
     fn chain() -> Chain {
         let k = 1.0 / 400.0;
-        Chain {
-            start: State::new(10.0, 20.0, 0.4, 0.0, 0.0),
-            pieces: vec![
+        Chain::new(
+            State::new(10.0, 20.0, 0.4, 0.0, 0.0),
+            vec![
                 Piece { kind: ElementKind::Line, length_m: 120.0, kappa: 0.0 },
                 Piece { kind: ElementKind::Clothoid, length_m: 80.0, kappa: k },
                 Piece { kind: ElementKind::Arc, length_m: 150.0, kappa: k },
                 Piece { kind: ElementKind::Clothoid, length_m: 60.0, kappa: -0.5 * k },
                 Piece { kind: ElementKind::Arc, length_m: 90.0, kappa: -0.5 * k },
             ],
-        }
+        )
+    }
+
+    /// A window keeps the laws its ends have inside the chain: an arc after a clothoid
+    /// inherits its curvature, a clothoid before a line ends at zero, whatever the
+    /// window's own pieces say, so pieces refitted in a window mean the same in the
+    /// chain they go back into.
+    #[test]
+    fn a_window_keeps_the_g2_laws_of_its_ends() {
+        let k = 1.0 / 300.0;
+        let mut whole = Chain::new(
+            State::new(0.0, 0.0, 0.2, 0.0, 0.0),
+            vec![
+                Piece { kind: ElementKind::Line, length_m: 100.0, kappa: 0.0 },
+                Piece { kind: ElementKind::Clothoid, length_m: 60.0, kappa: k },
+                Piece { kind: ElementKind::Arc, length_m: 80.0, kappa: k },
+                Piece { kind: ElementKind::Clothoid, length_m: 60.0, kappa: 0.0 },
+                Piece { kind: ElementKind::Line, length_m: 100.0, kappa: 0.0 },
+            ],
+        );
+        let xs = whole.propagate();
+        let mut w = whole.window(2, 4, xs[2]);
+        // What a window fit could do to controls the chain does not have.
+        w.pieces[0].kappa = 2.0 * k;
+        w.pieces[1].kappa = 0.5 * k;
+        assert!(!w.law(0, &xs[2]).has_kappa && !w.law(1, &xs[3]).has_kappa);
+        let end = w.propagate()[2];
+        assert!((end - xs[4]).norm() < 1e-12, "{end:?} vs {:?}", xs[4]);
+        assert_eq!(w.pieces[0].kappa, k, "the inherited curvature is written back");
     }
 
     #[test]

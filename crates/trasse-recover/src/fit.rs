@@ -748,9 +748,9 @@ mod tests {
 
     fn truth() -> Chain {
         let k = 1.0 / 400.0;
-        Chain {
-            start: State::new(10.0, 20.0, 0.4, 0.0, 0.0),
-            pieces: vec![
+        Chain::new(
+            State::new(10.0, 20.0, 0.4, 0.0, 0.0),
+            vec![
                 Piece { kind: ElementKind::Line, length_m: 300.0, kappa: 0.0 },
                 Piece { kind: ElementKind::Clothoid, length_m: 120.0, kappa: k },
                 Piece { kind: ElementKind::Arc, length_m: 250.0, kappa: k },
@@ -758,7 +758,7 @@ mod tests {
                 Piece { kind: ElementKind::Arc, length_m: 200.0, kappa: -0.6 * k },
                 Piece { kind: ElementKind::Line, length_m: 200.0, kappa: 0.0 },
             ],
-        }
+        )
     }
 
     /// Points every `step` m along a chain.

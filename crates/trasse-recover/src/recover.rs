@@ -142,7 +142,7 @@ fn initial_chain(segs: &[Segment], obs: &Observed, start: (f64, f64), bias: f64)
     }
     let first = segs.first().map(|s| s.k_start).unwrap_or(0.0);
     let th0 = heading_at(0.0);
-    let mut chain = Chain { start: State::new(start.0, start.1, th0, first, bias), pieces };
+    let mut chain = Chain::new(State::new(start.0, start.1, th0, first, bias), pieces);
     // Heading-consistent curvatures: the deflection −(κ₀ + κ₁)/2·L − b·L = Δθ_obs.
     let mut s = 0.0;
     let mut k_in = chain.start[XK];
@@ -501,7 +501,7 @@ fn sequential_init(chain: &mut Chain, pts: &Points, feet: &mut [f64], estimate_b
         if b > a + 3 {
             let idx: Vec<usize> = (a..b).collect();
             let mut wfeet: Vec<f64> = feet.feet[a..b].iter().map(|f| f - s0).collect();
-            let mut w = Chain { start: x_at, pieces: chain.pieces[w0..hi].to_vec() };
+            let mut w = chain.window(w0, hi, x_at);
             let setup = Setup {
                 anchor_first: w0 == 0,
                 anchor_last: hi == k_n,

@@ -226,14 +226,13 @@ fn fit_window(
     }
     let idx: Vec<usize> = (a..b).collect();
     let mut wfeet: Vec<f64> = feet[a..b].iter().map(|f| f - s0).collect();
-    let mut pieces: Vec<Piece> = chain.pieces[lo..hi].to_vec();
+    let mut w = chain.window(lo, hi, xs[lo]);
     if let Some((first, count, new)) = replacement {
-        pieces.splice(first - lo..first - lo + count, new.iter().copied());
+        w.pieces.splice(first - lo..first - lo + count, new.iter().copied());
     }
-    if pieces.iter().any(|p| p.length_m <= 0.0) {
+    if w.pieces.iter().any(|p| p.length_m <= 0.0) {
         return None;
     }
-    let mut w = Chain { start: xs[lo], pieces };
     let setup = Setup {
         anchor_first: lo == 0 && global.anchor_first,
         anchor_last: hi == chain.pieces.len() && global.anchor_last,

@@ -129,7 +129,7 @@ mod tests {
     use crate::chain::State;
 
     fn chain(pieces: Vec<Piece>) -> Chain {
-        Chain { start: State::new(0.0, 0.0, 0.0, 0.0, 0.0), pieces }
+        Chain::new(State::new(0.0, 0.0, 0.0, 0.0, 0.0), pieces)
     }
 
     fn arc(length_m: f64, kappa: f64) -> Piece {

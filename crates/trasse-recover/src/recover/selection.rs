@@ -197,7 +197,7 @@ impl SelectionContext<'_> {
         }
         let idx: Vec<usize> = self.idx[a..b].to_vec();
         let mut wfeet: Vec<f64> = feet[a..b].iter().map(|f| f - s0).collect();
-        let mut w = Chain { start: xs[lo], pieces: cand.pieces[lo..hi_new].to_vec() };
+        let mut w = cand.window(lo, hi_new, xs[lo]);
         let end = xs[hi_old];
         let setup = Setup {
             anchor_first: lo == 0,
