@@ -397,6 +397,14 @@ fn fit_model(prep: &Prepared, opts: &RecoverOptions, estimate_bias: bool, dr_pri
             eprintln!("  {:?} {:.2} κ {:.4e}", p.kind, p.length_m, p.kappa);
         }
     }
+    // Radii beyond any design are tangents, whatever the fit prefers; and before model
+    // selection too, where runs of such pieces (a long tangent as nearly straight
+    // clothoids of any lengths) leave every global fit a flat valley to crawl along.
+    let flat = if dr_prior { DR_TANGENT_KAPPA } else { MAX_DESIGN_KAPPA };
+    if flatten(&mut chain, flat) {
+        let setup = setup_of(&chain);
+        out = fit(&mut chain, &pts, &idx, &mut feet, &setup, opts.max_iterations);
+    }
     let ctx = SelectionContext { pts: &pts, idx: &idx, obs, opts, estimate_bias, dr_prior };
     ctx.select(&mut chain, &mut feet, &mut out);
     if !dr_prior && obs.noise_var.is_finite() && obs.noise_var > 0.0 {
@@ -415,8 +423,6 @@ fn fit_model(prep: &Prepared, opts: &RecoverOptions, estimate_bias: bool, dr_pri
             fit(&mut chain, &pts, &idx, &mut feet, &setup, opts.max_iterations);
         }
     }
-    // Radii beyond any design are tangents, whatever the fit prefers.
-    let flat = if dr_prior { DR_TANGENT_KAPPA } else { MAX_DESIGN_KAPPA };
     if flatten(&mut chain, flat) {
         let setup = setup_of(&chain);
         fit(&mut chain, &pts, &idx, &mut feet, &setup, opts.max_iterations);
