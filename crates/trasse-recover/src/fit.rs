@@ -562,6 +562,12 @@ pub const STOP_GAIN: f64 = 1e-6;
 /// iteration of a quadratically converging fit is then saved.
 pub const STOP_REMAINING: f64 = 1e-7;
 
+/// Iterations after which [`fit_unless_hopeless`] may give up.
+pub const HOPELESS_AFTER: usize = 8;
+/// How far above good enough a candidate's cost may still be after
+/// [`HOPELESS_AFTER`] iterations.
+pub const HOPELESS_RATIO: f64 = 2.0;
+
 /// Levenberg–Marquardt (Nielsen's damping update, Madsen, Nielsen & Tingleff 2004)
 /// until an accepted step gains less than [`STOP_GAIN`] of the cost, the Gauss–Newton
 /// model (solved in O(K) by the same recursion) predicts less than
@@ -573,6 +579,22 @@ pub fn fit(
     feet: &mut [f64],
     setup: &Setup,
     max_iter: usize,
+) -> FitOutcome {
+    fit_unless_hopeless(chain, pts, idx, feet, setup, max_iter, f64::INFINITY)
+}
+
+/// [`fit`] for a candidate that only counts if its cost ends below `good_enough`:
+/// given up when, after [`HOPELESS_AFTER`] iterations, the cost is still more than
+/// [`HOPELESS_RATIO`] times that (a long chain an edit threw off the data crawls
+/// back over dozens of iterations of the whole chain, only to be rejected).
+pub fn fit_unless_hopeless(
+    chain: &mut Chain,
+    pts: &Points,
+    idx: &[usize],
+    feet: &mut [f64],
+    setup: &Setup,
+    max_iter: usize,
+    good_enough: f64,
 ) -> FitOutcome {
     let (trace, timed) = traces();
     let started = timed.then(std::time::Instant::now);
@@ -636,6 +658,9 @@ pub fn fit(
                 break;
             }
             if converged(&eval, setup) {
+                break;
+            }
+            if iterations >= HOPELESS_AFTER && eval.cost > HOPELESS_RATIO * good_enough {
                 break;
             }
         } else {

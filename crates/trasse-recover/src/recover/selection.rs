@@ -4,7 +4,7 @@
 
 use super::{bias_of, evidence, noise_model, Observed, DR_TANGENT_KAPPA, MAX_DESIGN_KAPPA};
 use crate::chain::Chain;
-use crate::fit::{evaluate, fit, FitOutcome, Points, Setup};
+use crate::fit::{evaluate, fit, fit_unless_hopeless, FitOutcome, Points, Setup};
 use crate::resegment::{misfits, split_piece, CellSegmentation};
 use crate::select::{apply_edits, parameter_count, propose_edits};
 use crate::RecoverOptions;
@@ -146,8 +146,18 @@ impl SelectionContext<'_> {
                     cand = settled;
                 }
                 let mut cand_feet = feet.to_vec();
-                let cand_out =
-                    fit(&mut cand, self.pts, self.idx, &mut cand_feet, &setup, self.opts.max_iterations);
+                // The cost at which the cut would pay.
+                let n_ln = (out.eval.residuals.max(2) as f64).ln();
+                let pays = (bic(chain, out) - parameter_count(&cand) as f64 * n_ln) * var;
+                let cand_out = fit_unless_hopeless(
+                    &mut cand,
+                    self.pts,
+                    self.idx,
+                    &mut cand_feet,
+                    &setup,
+                    self.opts.max_iterations,
+                    pays,
+                );
                 crate::debug::log(|| {
                     format!(
                         "split piece {k} (residual variance {ratio:.1}× the noise): BIC {:.1} → {:.1}",
