@@ -4,6 +4,9 @@
 //! orthogonal distances of the points on piece `k`), and the marginal covariance of
 //! every piece's parameters from the same structure (forward information and backward
 //! value-function Hessians, i.e. a Rauch–Tung–Striebel smoother over the pieces).
+//! The same recursion gives each piece a feedback law, so a step is applied as the
+//! closed-loop rollout of iterative LQR ([`apply_step`]): on chains of hundreds of
+//! kilometres the open-loop step fails on second-order terms alone.
 
 use crate::chain::{Chain, Moments, Piece, State, ZVec, NU, NX, NZ};
 use nalgebra::{SMatrix, SVector};

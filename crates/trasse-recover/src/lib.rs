@@ -29,7 +29,7 @@
 //!    table `schemas/design-speed-ras-l.toml`).
 //!
 //! Entry points: [`recover`] for a [`Trajectory`], [`recover_points`] for plain series.
-//! The result is the core [`Alignment`] model (with [`trasse_core::ElementQuality`] σ's
+//! The result is the core [`Alignment`] model (with [`trasse_core::alignment::ElementQuality`] σ's
 //! and residual RMS per element) plus the observed and fitted curvature series.
 
 // Banded solvers and quadrature read best with explicit indices.
