@@ -3,10 +3,10 @@
 //! noise.
 
 use super::{bias_of, evidence, noise_model, Observed, DR_TANGENT_KAPPA, MAX_DESIGN_KAPPA};
-use crate::chain::Chain;
+use crate::chain::{Chain, State};
 use crate::fit::{evaluate, fit, fit_unless_hopeless, FitOutcome, Points, Setup};
 use crate::resegment::{misfits, split_piece, CellSegmentation};
-use crate::select::{apply_edits, parameter_count, propose_edits};
+use crate::select::{apply_edits, parameter_count, propose_edits, Edit};
 use crate::RecoverOptions;
 use trasse_core::ElementKind;
 
@@ -63,10 +63,26 @@ impl SelectionContext<'_> {
             if edits.is_empty() {
                 break;
             }
+            let mut improved = false;
+            if let Some((mut local, bonus, kept)) =
+                self.accept_locally(chain, feet, out, &edits, (noise.0.var_eff, noise.0.ln_n))
+            {
+                let mut local_feet = feet.to_vec();
+                let setup = self.setup(&local);
+                let local_out =
+                    fit(&mut local, self.pts, self.idx, &mut local_feet, &setup, self.opts.max_iterations);
+                let b = bic(&local, local_out.eval.cost) - bonus;
+                crate::debug::log(|| format!("  {kept} edits pay locally: BIC {b:.3} vs {:.3}", before.3));
+                if b <= before.3 + 1e-9 {
+                    (*chain, *out) = (local, local_out);
+                    feet.copy_from_slice(&local_feet);
+                    improved = true;
+                    edits.clear();
+                }
+            }
             // Apply all; if the global BIC disagrees, retry with the better half, down to
             // the single best edit.
             edits.sort_by(|a, b| a.dbic.total_cmp(&b.dbic));
-            let mut improved = false;
             while !edits.is_empty() {
                 apply_edits(chain, &edits);
                 let bonus: f64 = edits.iter().map(|e| e.bonus).sum();
@@ -122,6 +138,25 @@ impl SelectionContext<'_> {
             o.eval.cost / var + parameter_count(ch) as f64 * (o.eval.residuals.max(2) as f64).ln()
         };
         let mut attempts = 0;
+        // First every cut that pays on its own window, with one global fit for all.
+        if let Some((mut local, kept)) = self.split_locally(chain, feet, out, cells) {
+            let mut local_feet = feet.to_vec();
+            let setup = self.setup(&local);
+            let local_out =
+                fit(&mut local, self.pts, self.idx, &mut local_feet, &setup, self.opts.max_iterations);
+            crate::debug::log(|| {
+                format!(
+                    "{kept} cuts pay locally: BIC {:.1} → {:.1}",
+                    bic(chain, out),
+                    bic(&local, &local_out)
+                )
+            });
+            if bic(&local, &local_out) < bic(chain, out) {
+                (*chain, *out) = (local, local_out);
+                feet.copy_from_slice(&local_feet);
+                attempts += 1;
+            }
+        }
         // Stretches (start station, length) whose cut did not pay.
         let mut refused: Vec<(f64, f64)> = vec![];
         while attempts < MAX_SPLIT_ATTEMPTS {
@@ -138,7 +173,9 @@ impl SelectionContext<'_> {
                 let Some(mut cand) = split_piece(chain, k, cells) else { continue };
                 let setup = self.setup(&cand);
                 let mut settled = cand.clone();
-                self.settle_locally(chain, &mut settled, feet, k, 1);
+                let (xs, sta) = (chain.clone().propagate(), chain.stations());
+                let count_new = cand.pieces.len() + 1 - chain.pieces.len();
+                self.settle_locally((&xs, &sta, chain.pieces.len()), &mut settled, feet, k, (1, count_new));
                 // Held to an end pose that the misfit itself may have put off the data,
                 // the window can also end up worse: start from the better of the two.
                 let cost = |ch: &mut Chain| evaluate(ch, self.pts, self.idx, &mut feet.to_vec(), &setup).cost;
@@ -185,25 +222,32 @@ impl SelectionContext<'_> {
 }
 
 impl SelectionContext<'_> {
-    /// Fits the pieces of `cand` that replaced pieces `first..first + count_old` of
-    /// `old`, with one neighbour on either side, to the points on them: from the
+    /// Fits the `count_new` pieces of `cand` from `first` on that replaced pieces
+    /// `first..first + count_old` of `old`, with one neighbour on either side, to the points on them: from the
     /// state `old` has at the window's start (held) to the one it has at the window's
     /// end (a tight prior). Pieces cut from a segmentation of the curvature turn by
     /// a little more or less than the piece they replace, and that alone would swing
-    /// the whole chain downstream far off the data before the global fit.
-    fn settle_locally(&self, old: &Chain, cand: &mut Chain, feet: &[f64], first: usize, count_old: usize) {
-        let count_new = cand.pieces.len() + count_old - old.pieces.len();
+    /// the whole chain downstream far off the data before the global fit. `xs` and
+    /// `sta` are the states and stations of `old`; the window's cost and the pieces
+    /// of `old` it spans are returned (`None`: too few points to refit).
+    fn settle_locally(
+        &self,
+        old: (&[State], &[f64], usize),
+        cand: &mut Chain,
+        feet: &[f64],
+        first: usize,
+        (count_old, count_new): (usize, usize),
+    ) -> Option<(f64, std::ops::Range<usize>)> {
+        let (xs, sta, k_old) = old;
         let lo = first.saturating_sub(1);
         let hi_new = (first + count_new + 1).min(cand.pieces.len());
         let hi_old = hi_new + count_old - count_new;
-        let xs = old.clone().propagate();
-        let sta = old.stations();
         let s0 = sta[lo];
         let a = if lo == 0 { 0 } else { feet.partition_point(|&f| f < s0) };
-        let at_end = hi_old >= old.pieces.len();
+        let at_end = hi_old >= k_old;
         let b = if at_end { feet.len() } else { feet.partition_point(|&f| f < sta[hi_old]) };
         if b <= a + 3 {
-            return;
+            return None;
         }
         let idx: Vec<usize> = self.idx[a..b].to_vec();
         let mut wfeet: Vec<f64> = feet[a..b].iter().map(|f| f - s0).collect();
@@ -218,11 +262,106 @@ impl SelectionContext<'_> {
             free_start_kappa: lo == 0 && w.start_kappa_free(),
             fixed_start: lo > 0,
         };
-        fit(&mut w, self.pts, &idx, &mut wfeet, &setup, self.opts.max_iterations);
+        let out = fit(&mut w, self.pts, &idx, &mut wfeet, &setup, self.opts.max_iterations);
         if lo == 0 {
             cand.start = w.start;
         }
         cand.pieces.splice(lo..hi_new, w.pieces);
+        Some((out.eval.cost, lo..hi_old))
+    }
+
+    /// The cuts of misfit pieces ([`split_piece`]) that pay on their own windows,
+    /// each settled between the chain's poses, misfits nearer than two pieces to a
+    /// kept cut left for later; the chain with them and their number, or `None`.
+    fn split_locally(
+        &self,
+        chain: &Chain,
+        feet: &[f64],
+        out: &FitOutcome,
+        cells: &CellSegmentation,
+    ) -> Option<(Chain, usize)> {
+        let var = self.obs.noise_var;
+        let ln_n = (out.eval.residuals.max(2) as f64).ln();
+        let xs = chain.clone().propagate();
+        let sta = chain.stations();
+        let k_n = chain.pieces.len();
+        let mut ks: Vec<usize> = misfits(&out.eval.stages, var).into_iter().map(|m| m.0).collect();
+        ks.sort_unstable();
+        let mut result = chain.clone();
+        let mut kept: Vec<usize> = vec![];
+        // From the last, so that the pieces before each cut keep their indices.
+        for &k in ks.iter().rev() {
+            if kept.iter().any(|&j| j <= k + 2) {
+                continue;
+            }
+            let Some(split) = split_piece(chain, k, cells) else { continue };
+            let mut cand = result.clone();
+            let added = split.pieces.len() - k_n;
+            cand.pieces.splice(k..k + 1, split.pieces[k..k + added + 1].iter().copied());
+            let Some((cost, span)) =
+                self.settle_locally((&xs, &sta, k_n), &mut cand, feet, k, (1, added + 1))
+            else {
+                continue;
+            };
+            let old_cost: f64 = out.eval.stages[span].iter().map(|st| st.cost).sum();
+            let dp = parameter_count(&cand) as f64 - parameter_count(&result) as f64;
+            if (cost - old_cost) / var + dp * ln_n < 0.0 {
+                result = cand;
+                kept.push(k);
+            }
+        }
+        (!kept.is_empty()).then_some((result, kept.len()))
+    }
+
+    /// The edits that pay on their own windows: each settled between the chain's
+    /// poses ([`Self::settle_locally`]) and kept when its window's BIC falls, so
+    /// that one global fit checks them all (a global fit per rejected set would make
+    /// long tracks quadratic). Of edits closer than two pieces to each other, the
+    /// better is tried and the other left to later passes. Returns the chain with the kept edits and their prior bonus, or
+    /// `None` when none pays.
+    fn accept_locally(
+        &self,
+        chain: &Chain,
+        feet: &[f64],
+        out: &FitOutcome,
+        edits: &[Edit],
+        noise: (f64, f64),
+    ) -> Option<(Chain, f64, usize)> {
+        let (var_eff, ln_n) = noise;
+        let xs = chain.clone().propagate();
+        let sta = chain.stations();
+        let k_n = chain.pieces.len();
+        // The best edits first, each at least two pieces clear of those taken.
+        let mut by_gain: Vec<&Edit> = edits.iter().collect();
+        by_gain.sort_by(|a, b| a.dbic.total_cmp(&b.dbic));
+        let mut order: Vec<&Edit> = vec![];
+        for e in by_gain {
+            let clear = |o: &&Edit| o.first + o.count + 2 <= e.first || e.first + e.count + 2 <= o.first;
+            if order.iter().all(clear) {
+                order.push(e);
+            }
+        }
+        order.sort_by_key(|e| e.first);
+        let mut result = chain.clone();
+        let (mut bonus, mut kept) = (0.0, 0usize);
+        // From the last, so that the pieces before each edit keep their indices.
+        for e in order.iter().rev() {
+            let mut cand = result.clone();
+            cand.pieces.splice(e.first..e.first + e.count, e.pieces.iter().copied());
+            let counts = (e.count, e.pieces.len());
+            let Some((cost, span)) = self.settle_locally((&xs, &sta, k_n), &mut cand, feet, e.first, counts)
+            else {
+                continue;
+            };
+            let old_cost: f64 = out.eval.stages[span].iter().map(|st| st.cost).sum();
+            let dp = parameter_count(&cand) as f64 - parameter_count(&result) as f64;
+            if (cost - old_cost) / var_eff + dp * ln_n - e.bonus < 0.0 {
+                result = cand;
+                bonus += e.bonus;
+                kept += 1;
+            }
+        }
+        (kept > 0).then_some((result, bonus, kept))
     }
 }
 
