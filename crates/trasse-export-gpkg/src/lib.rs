@@ -23,7 +23,8 @@
 //! the drive's rows in every table are replaced in one SQLite transaction, other drives'
 //! rows stay. A new file is written to a temporary name and renamed. Every geometry
 //! column has the standard R-tree index (`rtree_<table>_geom`, `gpkg_extensions`),
-//! packed in one pass for a new layer (`rtree.rs`) and kept by its triggers afterwards.
+//! packed in one pass for a new layer (`rtree.rs`) — and packed anew when an upsert
+//! replaces most of an existing layer's entries — and kept by its triggers otherwise.
 //! Layers are in the drive's CRS (`gpkg_spatial_ref_sys` filled from its WKT; a local
 //! frame is srs_id −1, and the WGS84 tables `gdf_attributes`/`adas_profile` stay empty).
 //!

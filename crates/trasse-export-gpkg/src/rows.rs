@@ -1,11 +1,11 @@
 //! One drive's rows of one table into the open GeoPackage transaction: many rows per
-//! `INSERT`, the R-tree bulk-loaded for a new layer or filled directly for an existing
-//! one, and the layer's extent in `gpkg_contents`.
+//! `INSERT`, the R-tree bulk-loaded for a new layer, rebuilt or updated in place for an
+//! existing one, and the layer's extent in `gpkg_contents`.
 
 use crate::blob;
 use crate::model::{Table, Value};
 use crate::rtree;
-use crate::sqlite::{q, rtree_triggers_sql, sql_err, Srs, GEOMETRY_COLUMN};
+use crate::sqlite::{q, rtree_table_sql, rtree_triggers_sql, sql_err, Srs, GEOMETRY_COLUMN};
 use rusqlite::{params, Connection, OptionalExtension};
 use std::path::Path;
 use trasse_core::Result;
@@ -58,11 +58,104 @@ fn bind_row(
     Ok(i)
 }
 
-/// Replaces the drive's rows of `t` and refreshes its `gpkg_contents` entry. For a table
-/// `ensure_table` has just `created`, the R-tree is bulk-loaded ([`rtree::bulk_load`])
-/// and its triggers created afterwards; into an existing table's R-tree the new entries
-/// go directly ([`rtree::insert`]) while its insert trigger is set aside. The old rows'
-/// entries leave through the standard delete trigger.
+/// An existing layer's R-tree is rebuilt (packed anew from every row) instead of updated
+/// entry by entry when the other drives' rows are at most this many times the entries
+/// the upsert changes (the drive's old rows out, its new rows in). Measured (perf, the
+/// 60-minute drive's 25 000 trajectory points): SQLite deletes an entry through the
+/// trigger in ~8 µs and inserts one in ~5 µs (a tree descent, node blobs rewritten, the
+/// delete's condense step); reading a row's blob and packing costs < 1 µs per entry.
+/// Re-running a drive into its own GeoPackage (`trasse convert` into the same
+/// directory) replaces every entry: updated in place, that export took 0.3 s more than
+/// a fresh one.
+const REBUILD_FACTOR: i64 = 4;
+
+/// How the R-tree of a layer takes the drive's new rows.
+enum Index {
+    /// No geometry, or no R-tree maintained by triggers: rows only.
+    None,
+    /// A layer `ensure_table` has just created: packed, triggers created afterwards.
+    New,
+    /// An existing layer, rebuilt: its insert and delete triggers (their own SQL) set
+    /// aside, the R-tree dropped and re-created from its own SQL, packed from the other
+    /// drives' rows and the new ones.
+    Rebuild { insert: String, delete: Option<String>, create: String },
+    /// An existing layer updated in place: the old rows' entries leave through the
+    /// delete trigger, the new ones go in directly while the insert trigger is set aside.
+    Update { insert: String },
+}
+
+/// `sql` without whitespace, quotes or case, to recognise the standard R-tree definition.
+fn normalized(sql: &str) -> String {
+    sql.chars().filter(|c| !c.is_whitespace() && *c != '"').flat_map(char::to_lowercase).collect()
+}
+
+/// Most rows of other drives with which an existing layer's R-tree is still rebuilt
+/// when the upsert removes `old` rows and writes `new`.
+fn rebuild_limit(old: i64, new: usize) -> i64 {
+    REBUILD_FACTOR * (old + new as i64)
+}
+
+/// Chooses the [`Index`] mode of `t` (R-tree `r`) for the upsert of its rows;
+/// `many_others`: the other drives' rows exceed [`rebuild_limit`].
+fn index_mode(
+    tx: &Connection,
+    t: &Table,
+    r: &str,
+    many_others: bool,
+    created: bool,
+) -> rusqlite::Result<Index> {
+    if t.geometry.is_none() {
+        return Ok(Index::None);
+    }
+    if created {
+        return Ok(Index::New);
+    }
+    let sql_of = |kind: &str, name: &str| -> rusqlite::Result<Option<String>> {
+        tx.query_row(
+            "SELECT sql FROM sqlite_master WHERE type = ?1 AND name = ?2",
+            params![kind, name],
+            |row| row.get(0),
+        )
+        .optional()
+    };
+    let trigger = |suffix: &str| -> rusqlite::Result<Option<String>> {
+        let name = format!("{r}_{suffix}");
+        tx.query_row(
+            "SELECT sql FROM sqlite_master WHERE type = 'trigger' AND name = ?1 AND tbl_name = ?2",
+            params![name, t.name],
+            |row| row.get(0),
+        )
+        .optional()
+    };
+    let Some(insert) = trigger("insert")? else { return Ok(Index::None) };
+    // Only the 2-D float R-tree of the standard is packed by `rtree::bulk_load`.
+    let create = sql_of("table", r)?.filter(|c| normalized(c) == normalized(&rtree_table_sql(t.name)));
+    let Some(create) = create else { return Ok(Index::Update { insert }) };
+    if many_others {
+        return Ok(Index::Update { insert });
+    }
+    Ok(Index::Rebuild { insert, delete: trigger("delete")?, create })
+}
+
+/// The R-tree entries of the rows of `t` now in the table (what its insert trigger
+/// indexed: the non-empty geometries).
+fn entries_in_table(tx: &Connection, t: &str) -> rusqlite::Result<Vec<rtree::Entry>> {
+    let mut st =
+        tx.prepare(&format!("SELECT fid, {GEOMETRY_COLUMN} FROM {} WHERE {GEOMETRY_COLUMN} NOT NULL", q(t)))?;
+    let mut rows = st.raw_query();
+    let mut out = Vec::new();
+    while let Some(row) = rows.next()? {
+        if let rusqlite::types::ValueRef::Blob(b) = row.get_ref(1)? {
+            if let Some(e) = blob::envelope(b) {
+                out.push((row.get(0)?, e));
+            }
+        }
+    }
+    Ok(out)
+}
+
+/// Replaces the drive's rows of `t` and refreshes its `gpkg_contents` entry, keeping the
+/// layer's R-tree in step by the cheapest of the ways of [`Index`].
 pub(crate) fn replace_rows(
     tx: &Connection,
     t: &Table,
@@ -72,35 +165,55 @@ pub(crate) fn replace_rows(
     created: bool,
 ) -> Result<()> {
     let err = sql_err(path);
-    tx.execute(&format!("DELETE FROM {} WHERE drive_id = ?1", q(t.name)), [drive_id]).map_err(&err)?;
+    let r = format!("rtree_{}_{}", t.name, GEOMETRY_COLUMN);
+    let old: i64 = tx
+        .query_row(&format!("SELECT count(*) FROM {} WHERE drive_id = ?1", q(t.name)), [drive_id], |row| {
+            row.get(0)
+        })
+        .map_err(&err)?;
+    // The other drives' rows, counted only as far as the choices below need: whether
+    // there are any, and (for an existing layer) whether more than a rebuild is worth.
+    let cap = if t.geometry.is_some() && !created { rebuild_limit(old, t.rows.len()) } else { 0 };
+    let others: i64 = tx
+        .query_row(
+            &format!("SELECT count(*) FROM (SELECT 1 FROM {} WHERE drive_id IS NOT ?1 LIMIT ?2)", q(t.name)),
+            params![drive_id, cap + 1],
+            |row| row.get(0),
+        )
+        .map_err(&err)?;
+    let mode = index_mode(tx, t, &r, others > cap, created).map_err(&err)?;
+    let drop_trigger =
+        |suffix: &str| tx.execute(&format!("DROP TRIGGER {}", q(&format!("{r}_{suffix}"))), []);
+    // The triggers are set aside and re-created from their own SQL inside the
+    // transaction, so no reader ever sees the table without them. An insert trigger ran a
+    // statement and five SQL functions per row.
+    if let Index::Rebuild { .. } | Index::Update { .. } = &mode {
+        drop_trigger("insert").map_err(&err)?;
+    }
+    if let Index::Rebuild { delete: Some(_), .. } = &mode {
+        drop_trigger("delete").map_err(&err)?;
+    }
+    let mut entries: Vec<rtree::Entry> = Vec::new();
+    if others == 0 {
+        // Without a WHERE clause (and without a delete trigger) SQLite empties the table
+        // and its indexes page by page instead of deleting and rebalancing row by row.
+        tx.execute(&format!("DELETE FROM {}", q(t.name)), []).map_err(&err)?;
+    } else if old > 0 {
+        tx.execute(&format!("DELETE FROM {} WHERE drive_id = ?1", q(t.name)), [drive_id]).map_err(&err)?;
+    }
+    if let Index::Rebuild { create, .. } = &mode {
+        tx.execute(&format!("DROP TABLE {}", q(&r)), []).map_err(&err)?;
+        tx.execute(create, []).map_err(&err)?;
+        entries = entries_in_table(tx, t.name).map_err(&err)?;
+    }
     let mut names: Vec<String> = t.columns.iter().map(|c| q(c.name)).collect();
     if t.geometry.is_some() {
         names.insert(0, GEOMETRY_COLUMN.to_string());
     }
     let mut blob = Vec::with_capacity(64);
     let mut full = None;
-    let r = format!("rtree_{}_{}", t.name, GEOMETRY_COLUMN);
-    let bulk = created && t.geometry.is_some();
-    // An existing layer's insert trigger is set aside while the rows go in and the
-    // entries are then inserted into the R-tree in a few statements: the trigger ran a
-    // statement and five SQL functions per row. It is re-created from its own SQL, all
-    // inside the transaction, so no reader ever sees the table without it.
-    let trigger: Option<String> = if t.geometry.is_some() && !created {
-        tx.query_row(
-            "SELECT sql FROM sqlite_master WHERE type = 'trigger' AND name = ?1 AND tbl_name = ?2",
-            params![format!("{r}_insert"), t.name],
-            |row| row.get(0),
-        )
-        .optional()
-        .map_err(&err)?
-    } else {
-        None
-    };
-    if trigger.is_some() {
-        tx.execute(&format!("DROP TRIGGER {}", q(&format!("{r}_insert"))), []).map_err(&err)?;
-    }
-    let collect = bulk || trigger.is_some();
-    let mut entries: Vec<rtree::Entry> = Vec::with_capacity(if collect { t.rows.len() } else { 0 });
+    let collect = !matches!(mode, Index::None);
+    entries.reserve(if collect { t.rows.len() } else { 0 });
     for chunk in t.rows.chunks(ROWS_PER_INSERT) {
         let mut short;
         let st = if chunk.len() == ROWS_PER_INSERT {
@@ -129,12 +242,23 @@ pub(crate) fn replace_rows(
             entries.extend(envelopes.into_iter().zip(first..).filter_map(|(e, fid)| Some((fid, e?))));
         }
     }
-    if bulk {
-        rtree::bulk_load(tx, &r, &entries).map_err(&err)?;
-        tx.execute_batch(&rtree_triggers_sql(t.name)).map_err(&err)?;
-    } else if let Some(sql) = &trigger {
-        rtree::insert(tx, &r, &entries).map_err(&err)?;
-        tx.execute_batch(sql).map_err(&err)?;
+    match &mode {
+        Index::None => {}
+        Index::New => {
+            rtree::bulk_load(tx, &r, &entries).map_err(&err)?;
+            tx.execute_batch(&rtree_triggers_sql(t.name)).map_err(&err)?;
+        }
+        Index::Rebuild { insert, delete, .. } => {
+            rtree::bulk_load(tx, &r, &entries).map_err(&err)?;
+            tx.execute_batch(insert).map_err(&err)?;
+            if let Some(d) = delete {
+                tx.execute_batch(d).map_err(&err)?;
+            }
+        }
+        Index::Update { insert } => {
+            rtree::insert(tx, &r, &entries).map_err(&err)?;
+            tx.execute_batch(insert).map_err(&err)?;
+        }
     }
     let now = "strftime('%Y-%m-%dT%H:%M:%fZ','now')";
     if t.geometry.is_some() {

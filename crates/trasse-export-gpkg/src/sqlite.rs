@@ -128,7 +128,7 @@ fn insert_srs(tx: &Connection, srs: &Srs) -> rusqlite::Result<()> {
 }
 
 /// The R-tree of GeoPackage 1.3 Annex F.3 for `t.geom`.
-fn rtree_table_sql(t: &str) -> String {
+pub(crate) fn rtree_table_sql(t: &str) -> String {
     format!("CREATE VIRTUAL TABLE \"rtree_{t}_{GEOMETRY_COLUMN}\" USING rtree(id, minx, maxx, miny, maxy)")
 }
 

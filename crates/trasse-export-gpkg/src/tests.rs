@@ -6,6 +6,8 @@ use trasse_core::alignment::ElementSpec;
 use trasse_core::registry::CurvatureSample;
 use trasse_core::{Alignment, Pose, Profile, Pvi, Trajectory, TrajectoryEpoch, TrajectorySource};
 
+mod index;
+
 const CRS: &str = "EPSG:25832";
 
 fn alignment(name: &str, n0: f64) -> Alignment {

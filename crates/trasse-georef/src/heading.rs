@@ -3,6 +3,7 @@
 //! the pitch itself from the accelerometer and the wheels when no reference gives it.
 
 use crate::imu::{yaw_rate_stats, ImuIntervals};
+use crate::resample::Walk;
 use crate::wheels::Period;
 use serde::Serialize;
 use trasse_core::stream::ImuSample;
@@ -123,10 +124,12 @@ pub fn pitch_from_accel_and_wheels(
     }
     let t0 = epochs_s[0];
     let t1 = epochs_s[n - 1];
-    let at = |series: &[f64], t: f64| crate::resample::interpolate(epochs_s, series, t.clamp(t0, t1));
-    let speed = |t: f64| -> f64 {
+    // Every query below moves forward with the epoch: each keeps its own place in the
+    // epochs instead of a binary search (eight per epoch).
+    let at = |w: &mut Walk, series: &[f64], t: f64| w.interpolate(epochs_s, series, t.clamp(t0, t1));
+    let speed = |w: &mut [Walk; 2], t: f64| -> f64 {
         let (a, b) = ((t - window_s).max(t0), (t + window_s).min(t1));
-        match (at(cum_dist_m, a), at(cum_dist_m, b)) {
+        match (at(&mut w[0], cum_dist_m, a), at(&mut w[1], cum_dist_m, b)) {
             (Some(da), Some(db)) if b > a => (db - da) / (b - a),
             _ => 0.0,
         }
@@ -136,19 +139,22 @@ pub fn pitch_from_accel_and_wheels(
     for i in 1..n {
         dead[i] = dead[i - 1] + usize::from(!live.get(i - 1).copied().unwrap_or(true) || !imu.covered[i - 1]);
     }
+    let (mut lo_walk, mut hi_walk, mut fa_walk, mut fb_walk) =
+        (Walk::default(), Walk::default(), Walk::default(), Walk::default());
+    let (mut speed_a, mut speed_b) = ([Walk::default(); 2], [Walk::default(); 2]);
     let raw: Vec<Option<f64>> = (0..n)
         .map(|i| {
             let t = epochs_s[i];
             let (a, b) = ((t - window_s).max(t0), (t + window_s).min(t1));
             // The speeds at a and b reach another window further out.
-            let lo = epochs_s.partition_point(|x| *x < (a - window_s).max(t0)).saturating_sub(1);
-            let hi = epochs_s.partition_point(|x| *x <= (b + window_s).min(t1)).min(n - 1);
+            let lo = lo_walk.lower(epochs_s, (a - window_s).max(t0)).saturating_sub(1);
+            let hi = hi_walk.upper(epochs_s, (b + window_s).min(t1)).min(n - 1);
             if b - a < 1e-6 || dead[hi] > dead[lo] {
                 return None;
             }
-            let (fa, fb) = (at(&cum_f, a)?, at(&cum_f, b)?);
+            let (fa, fb) = (at(&mut fa_walk, &cum_f, a)?, at(&mut fb_walk, &cum_f, b)?);
             let f_mean = (fb - fa) / (b - a);
-            let acc = (speed(b) - speed(a)) / (b - a);
+            let acc = (speed(&mut speed_b, b) - speed(&mut speed_a, a)) / (b - a);
             Some(((f_mean - acc) / G_MPS2).clamp(-0.5, 0.5).asin())
         })
         .collect();

@@ -1,7 +1,7 @@
 //! The IMU stream on the common epochs: interval integrals of the yaw rate and of the
 //! forward specific force.
 
-use crate::resample::{check_increasing, integral_at};
+use crate::resample::{check_increasing, integrals_at};
 use trasse_core::stream::ImuSample;
 use trasse_core::{Error, Result};
 
@@ -37,10 +37,8 @@ pub fn imu_intervals(imu: &[ImuSample], epochs_s: &[f64]) -> Result<ImuIntervals
     }
     let times: Vec<f64> = imu.iter().map(|s| s.time_s).collect();
     check_increasing("IMU", &times)?;
-    let wz: Vec<f64> = imu.iter().map(|s| s.rate_deg_s[2].to_radians()).collect();
-    let ax: Vec<f64> = imu.iter().map(|s| s.accel_mps2[0]).collect();
-    let gz = integral_at(&times, &wz, epochs_s);
-    let fx = integral_at(&times, &ax, epochs_s);
+    let [gz, fx] =
+        integrals_at(&times, |k| [imu[k].rate_deg_s[2].to_radians(), imu[k].accel_mps2[0]], epochs_s);
     let n = epochs_s.len().saturating_sub(1);
     let mut out =
         ImuIntervals { yaw_ccw_rad: vec![0.0; n], fx_dv_mps: vec![0.0; n], covered: vec![false; n] };

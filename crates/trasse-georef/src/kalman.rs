@@ -3,6 +3,84 @@
 
 use nalgebra::{SMatrix, SVector};
 
+/// Cholesky factorisation `A = L·Lᵀ` of a small symmetric positive-definite matrix and
+/// solves with it. The operations and their order are those of nalgebra 0.35's
+/// `Cholesky::new` and `Cholesky::solve` (column `axpy` updates, then the forward and the
+/// transposed substitution with sequential dot products), so the results are the same
+/// to the bit; but the loops run over the fixed-size column-major array, where nalgebra
+/// walks dynamically sized column views — that overhead was a third of the
+/// georeferencing of a 60-minute drive (three ABS + accelerometer passes and the GNSS
+/// fusion, each factorising and solving at every epoch of the RTS pass).
+#[derive(Debug, Clone, Copy)]
+pub struct Cholesky<const N: usize> {
+    /// `L` in the lower triangle and on the diagonal; the strict upper triangle is `A`'s.
+    l: SMatrix<f64, N, N>,
+}
+
+impl<const N: usize> Cholesky<N> {
+    /// Factorises `a` (only its lower triangle is read); `None` when a pivot is zero,
+    /// negative or NaN (`a` not positive definite).
+    #[inline]
+    pub fn new(a: &SMatrix<f64, N, N>) -> Option<Self> {
+        let mut l = *a;
+        let m = l.as_mut_slice();
+        for j in 0..N {
+            for k in 0..j {
+                let factor = -m[j + k * N];
+                for r in j..N {
+                    m[r + j * N] += factor * m[r + k * N];
+                }
+            }
+            let diag = m[j + j * N];
+            // nalgebra's test: a zero pivot, or one without a real square root (< 0, NaN).
+            if diag == 0.0 || diag.is_nan() || diag < 0.0 {
+                return None;
+            }
+            let d = diag.sqrt();
+            m[j + j * N] = d;
+            for r in j + 1..N {
+                m[r + j * N] /= d;
+            }
+        }
+        Some(Cholesky { l })
+    }
+
+    /// The solution `X` of `A·X = B`.
+    #[inline]
+    pub fn solve<const M: usize>(&self, b: &SMatrix<f64, N, M>) -> SMatrix<f64, N, M> {
+        let l = self.l.as_slice();
+        let mut x = *b;
+        let cols = x.as_mut_slice();
+        // Column by column the order is nalgebra's; the columns are interleaved (row `i`
+        // of every column before row `i + 1`) so that their independent divisions overlap.
+        // L·Y = B.
+        for i in 0..N {
+            let d = l[i + i * N];
+            for c in 0..M {
+                let col = &mut cols[c * N..(c + 1) * N];
+                let coeff = col[i] / d;
+                col[i] = coeff;
+                for r in i + 1..N {
+                    col[r] += -coeff * l[r + i * N];
+                }
+            }
+        }
+        // Lᵀ·X = Y.
+        for i in (0..N).rev() {
+            let d = l[i + i * N];
+            for c in 0..M {
+                let col = &mut cols[c * N..(c + 1) * N];
+                let mut dot = 0.0;
+                for r in i + 1..N {
+                    dot += l[r + i * N] * col[r];
+                }
+                col[i] = (col[i] - dot) / d;
+            }
+        }
+        x
+    }
+}
+
 /// What the forward pass keeps of one epoch for the backward pass.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Step<const N: usize> {
@@ -38,15 +116,16 @@ pub fn update<const N: usize, const M: usize>(
     r: &SMatrix<f64, M, M>,
     gate: f64,
 ) -> Update {
-    let s = h * *p * h.transpose() + r;
-    let Some(s_chol) = s.cholesky() else { return Update { nis: f64::INFINITY, applied: false } };
+    // (H·P)·Hᵀ is what `h * *p * h.transpose()` evaluates; H·P is needed again for K.
+    let hp = h * *p;
+    let s = hp * h.transpose() + r;
+    let Some(s_chol) = Cholesky::new(&s) else { return Update { nis: f64::INFINITY, applied: false } };
     let s_inv_nu = s_chol.solve(&innovation);
     let nis = innovation.dot(&s_inv_nu);
     if nis.is_nan() || nis > gate {
         return Update { nis, applied: false };
     }
     // K = P Hᵀ S⁻¹ = (S⁻¹ H P)ᵀ.
-    let hp = h * *p;
     let k = s_chol.solve(&hp).transpose();
     *x += k * innovation;
     let updated = *p - k * hp;
@@ -63,32 +142,54 @@ pub fn rts<const N: usize>(steps: &[Step<N>]) -> Vec<(SVector<f64, N>, SMatrix<f
 }
 
 /// [`rts`] into `out` (cleared first), so that repeated passes over a long drive reuse
-/// one allocation (tens of MB; fresh pages cost as much as the arithmetic).
+/// one allocation.
 pub fn rts_into<const N: usize>(steps: &[Step<N>], out: &mut Vec<(SVector<f64, N>, SMatrix<f64, N, N>)>) {
-    let n = steps.len();
     out.clear();
-    out.resize(n, (SVector::<f64, N>::zeros(), SMatrix::<f64, N, N>::zeros()));
+    out.resize(steps.len(), (SVector::<f64, N>::zeros(), SMatrix::<f64, N, N>::zeros()));
+    rts_each(steps, |k, xs, ps| out[k] = (*xs, *ps));
+}
+
+/// [`rts`] without storing the smoothed states: `visit(k, x_s, P_s)` gets step `k`'s
+/// smoothed state and covariance, from the last step to the first. A caller that keeps
+/// only what it needs saves the `N + N²` values per epoch of [`rts`]'s result (16 MB
+/// for the GNSS fusion of a 60-minute drive, whose fresh pages cost as much as the
+/// arithmetic).
+pub fn rts_each<const N: usize>(
+    steps: &[Step<N>],
+    visit: impl FnMut(usize, &SVector<f64, N>, &SMatrix<f64, N, N>),
+) {
+    rts_each_by(steps.len(), |k| steps[k], visit);
+}
+
+/// [`rts_each`] over `n` steps that `step(k)` returns (called once per step, from the
+/// last to the first), for a forward pass stored more compactly than in [`Step`]s.
+pub fn rts_each_by<const N: usize>(
+    n: usize,
+    mut step: impl FnMut(usize) -> Step<N>,
+    mut visit: impl FnMut(usize, &SVector<f64, N>, &SMatrix<f64, N, N>),
+) {
     if n == 0 {
         return;
     }
-    out[n - 1] = (steps[n - 1].x_filt, steps[n - 1].p_filt);
+    let mut next = step(n - 1);
+    let (mut xs_next, mut ps_next) = (next.x_filt, next.p_filt);
+    visit(n - 1, &xs_next, &ps_next);
     for k in (0..n - 1).rev() {
-        let next = &steps[k + 1];
-        let cur = &steps[k];
+        let cur = step(k);
         // Cᵀ = P_pred⁻¹ F P_filt; without a Cholesky factor the step keeps its filtered value.
         let fp = next.f * cur.p_filt;
-        let ct = match next.p_pred.cholesky() {
-            Some(ch) => ch.solve(&fp),
-            None => {
-                out[k] = (cur.x_filt, cur.p_filt);
-                continue;
+        (xs_next, ps_next) = match Cholesky::new(&next.p_pred) {
+            Some(ch) => {
+                let ct = ch.solve(&fp);
+                let c = ct.transpose();
+                let xs = cur.x_filt + c * (xs_next - next.x_pred);
+                let ps = cur.p_filt + c * (ps_next - next.p_pred) * ct;
+                (xs, 0.5 * (ps + ps.transpose()))
             }
+            None => (cur.x_filt, cur.p_filt),
         };
-        let c = ct.transpose();
-        let (xs_next, ps_next) = out[k + 1];
-        let xs = cur.x_filt + c * (xs_next - next.x_pred);
-        let ps = cur.p_filt + c * (ps_next - next.p_pred) * ct;
-        out[k] = (xs, 0.5 * (ps + ps.transpose()));
+        visit(k, &xs_next, &ps_next);
+        next = cur;
     }
 }
 
@@ -96,6 +197,45 @@ pub fn rts_into<const N: usize>(steps: &[Step<N>], out: &mut Vec<(SVector<f64, N
 mod tests {
     use super::*;
     use nalgebra::{Matrix1, Matrix2, Vector1, Vector2};
+    use rand::{Rng, SeedableRng};
+
+    /// Bit patterns, so that the comparisons below are exact (and NaN-safe).
+    fn bits<const R: usize, const C: usize>(m: &SMatrix<f64, R, C>) -> Vec<u64> {
+        m.iter().map(|v| v.to_bits()).collect()
+    }
+
+    fn check_cholesky_like_nalgebra<const N: usize>(rng: &mut rand_chacha::ChaCha8Rng) {
+        for _ in 0..200 {
+            // A covariance-like SPD matrix with entries over many magnitudes, made
+            // asymmetric in its upper triangle (as F·P·Fᵀ + Q is, by rounding).
+            let g = SMatrix::<f64, N, N>::from_fn(|_, _| {
+                rng.random_range(-1.0..1.0) * 10f64.powi(rng.random_range(-4..3))
+            });
+            let mut a = g * g.transpose() + SMatrix::<f64, N, N>::identity() * 1e-9;
+            a[(0, N - 1)] += 1e-3;
+            let b = SMatrix::<f64, N, 3>::from_fn(|_, _| rng.random_range(-5.0..5.0));
+            let ours = Cholesky::new(&a).expect("positive definite");
+            let theirs = a.cholesky().expect("positive definite");
+            assert_eq!(bits(&ours.solve(&b)), bits(&theirs.solve(&b)), "{a}");
+        }
+        let mut singular = SMatrix::<f64, N, N>::identity();
+        singular[(N - 1, N - 1)] = 0.0;
+        assert!(Cholesky::new(&singular).is_none() && singular.cholesky().is_none());
+        singular[(N - 1, N - 1)] = -1.0;
+        assert!(Cholesky::new(&singular).is_none());
+        singular[(N - 1, N - 1)] = f64::NAN;
+        assert!(Cholesky::new(&singular).is_none());
+    }
+
+    #[test]
+    fn cholesky_solves_are_nalgebras_to_the_bit() {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
+        check_cholesky_like_nalgebra::<1>(&mut rng);
+        check_cholesky_like_nalgebra::<2>(&mut rng);
+        check_cholesky_like_nalgebra::<3>(&mut rng);
+        check_cholesky_like_nalgebra::<5>(&mut rng);
+        check_cholesky_like_nalgebra::<7>(&mut rng);
+    }
 
     #[test]
     fn smoother_of_a_random_constant_is_the_mean() {

@@ -34,6 +34,55 @@ pub fn interpolate(times: &[f64], values: &[f64], t: f64) -> Option<f64> {
     Some(lerp(times[k - 1], values[k - 1], times[k], values[k], t))
 }
 
+/// A position in sorted `times` for a sequence of queries: each answer is the binary
+/// search's, found by walking from the previous one — O(1) per query when the queries
+/// move little (a window sliding along the epochs), exact for any order.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Walk {
+    k: usize,
+}
+
+impl Walk {
+    /// `times.partition_point(|&x| x <= t)` for sorted `times` and a non-NaN `t`.
+    pub fn upper(&mut self, times: &[f64], t: f64) -> usize {
+        let mut k = self.k.min(times.len());
+        while k > 0 && times[k - 1] > t {
+            k -= 1;
+        }
+        while k < times.len() && times[k] <= t {
+            k += 1;
+        }
+        self.k = k;
+        k
+    }
+
+    /// `times.partition_point(|&x| x < t)` for sorted `times` and a non-NaN `t`.
+    pub fn lower(&mut self, times: &[f64], t: f64) -> usize {
+        let mut k = self.k.min(times.len());
+        while k > 0 && times[k - 1] >= t {
+            k -= 1;
+        }
+        while k < times.len() && times[k] < t {
+            k += 1;
+        }
+        self.k = k;
+        k
+    }
+
+    /// [`interpolate`], its search walked.
+    pub fn interpolate(&mut self, times: &[f64], values: &[f64], t: f64) -> Option<f64> {
+        let n = times.len().min(values.len());
+        if n == 0 || !(t >= times[0] && t <= times[n - 1]) {
+            return None;
+        }
+        let k = self.upper(&times[..n], t).clamp(1, n.max(2) - 1);
+        if n == 1 {
+            return Some(values[0]);
+        }
+        Some(lerp(times[k - 1], values[k - 1], times[k], values[k], t))
+    }
+}
+
 fn lerp(t0: f64, x0: f64, t1: f64, x1: f64, t: f64) -> f64 {
     x0 + (x1 - x0) / (t1 - t0) * (t - t0)
 }
@@ -66,31 +115,57 @@ pub fn resample(times: &[f64], values: &[f64], epochs: &[f64]) -> Vec<f64> {
 /// (e.g. heading change from a rate, speed change from an acceleration).
 pub fn integral_at(times: &[f64], values: &[f64], epochs: &[f64]) -> Vec<f64> {
     let n = times.len().min(values.len());
-    let mut out = Vec::with_capacity(epochs.len());
+    let [out] = integrals_at(&times[..n], |k| [values[k]], epochs);
+    out
+}
+
+/// [`integral_at`] of `C` signals sampled at the same `times`, `values(k)` giving their
+/// samples at `times[k]`: one walk over the samples for all of them, and no copy of
+/// each signal into a slice of its own (the IMU's 360 000 samples of a 60-minute drive).
+/// Every signal's arithmetic is [`integral_at`]'s.
+pub fn integrals_at<const C: usize>(
+    times: &[f64],
+    values: impl Fn(usize) -> [f64; C],
+    epochs: &[f64],
+) -> [Vec<f64>; C] {
+    let n = times.len();
+    let mut out: [Vec<f64>; C] = std::array::from_fn(|_| Vec::with_capacity(epochs.len()));
     if n < 2 {
-        out.resize(epochs.len(), f64::NAN);
+        for o in &mut out {
+            o.resize(epochs.len(), f64::NAN);
+        }
         return out;
     }
     let mut k = 0usize; // current segment [k, k+1]
-    let mut acc = 0.0; // integral up to times[k]
+    let mut acc = [0.0; C]; // integrals up to times[k]
+    let (mut v0, mut v1) = (values(0), values(1)); // the samples at k and k + 1
     for &t in epochs {
         if !(t >= times[0] && t <= times[n - 1]) {
-            out.push(f64::NAN);
+            for o in &mut out {
+                o.push(f64::NAN);
+            }
             continue;
         }
         if t < times[k] {
-            // Epochs went backwards (not expected): restart the running sum.
+            // Epochs went backwards (not expected): restart the running sums.
             k = 0;
-            acc = 0.0;
+            acc = [0.0; C];
+            (v0, v1) = (values(0), values(1));
         }
         while k + 1 < n - 1 && times[k + 1] <= t {
-            acc += 0.5 * (values[k] + values[k + 1]) * (times[k + 1] - times[k]);
+            let dt = times[k + 1] - times[k];
+            for c in 0..C {
+                acc[c] += 0.5 * (v0[c] + v1[c]) * dt;
+            }
             k += 1;
+            (v0, v1) = (v1, values(k + 1));
         }
         let h = times[k + 1] - times[k];
         let tau = t - times[k];
-        let slope = (values[k + 1] - values[k]) / h;
-        out.push(acc + values[k] * tau + 0.5 * slope * tau * tau);
+        for c in 0..C {
+            let slope = (v1[c] - v0[c]) / h;
+            out[c].push(acc[c] + v0[c] * tau + 0.5 * slope * tau * tau);
+        }
     }
     out
 }
@@ -123,6 +198,36 @@ mod tests {
             let want = 2.0 * e + 1.5 * e * e;
             assert!((g - want).abs() < 1e-12, "{e}: {g} vs {want}");
         }
+    }
+
+    #[test]
+    fn walked_searches_are_the_binary_searches() {
+        let times = [0.0, 0.5, 0.5, 1.0, 2.0, 2.0, 2.0, 3.5];
+        let values: Vec<f64> = times.iter().map(|t| t * t - 1.0).collect();
+        let mut w = Walk::default();
+        // Forward, backward, repeated and outside queries.
+        for t in [-1.0, 0.0, 0.2, 0.5, 0.5, 0.7, 2.0, 3.0, 3.5, 9.0, 0.5, -3.0, 2.0, 1.0, 1.0, 3.4] {
+            assert_eq!(w.upper(&times, t), times.partition_point(|&x| x <= t), "upper {t}");
+            assert_eq!(w.lower(&times, t), times.partition_point(|&x| x < t), "lower {t}");
+            let (a, b) = (w.interpolate(&times, &values, t), interpolate(&times, &values, t));
+            assert_eq!(a.map(f64::to_bits), b.map(f64::to_bits), "interpolate {t}");
+        }
+        assert_eq!(Walk::default().upper(&[], 1.0), 0);
+        assert_eq!(Walk::default().interpolate(&[1.0], &[4.0], 1.0), Some(4.0));
+    }
+
+    #[test]
+    fn integrals_of_several_signals_are_each_ones_integral() {
+        let times: Vec<f64> = (0..300).map(|i| (i as f64) * 0.01 + 1e-4 * ((i * 13) % 7) as f64).collect();
+        let a: Vec<f64> = times.iter().map(|t| (3.0 * t).sin()).collect();
+        let b: Vec<f64> = times.iter().map(|t| 1.0 / (1.0 + t)).collect();
+        // Inside, outside, on a sample, and once backwards.
+        let epochs = [-0.5, 0.0, 0.333, 0.7, 1.5, 1.5, 2.98, 5.0, 1.0, 2.0];
+        let [ia, ib] = integrals_at(&times, |k| [a[k], b[k]], &epochs);
+        let same = |x: &[f64], y: &[f64]| x.iter().map(|v| v.to_bits()).eq(y.iter().map(|v| v.to_bits()));
+        assert!(same(&ia, &integral_at(&times, &a, &epochs)));
+        assert!(same(&ib, &integral_at(&times, &b, &epochs)));
+        assert!(ia[0].is_nan() && ia[7].is_nan() && ia[1] == 0.0);
     }
 
     #[test]

@@ -2,7 +2,7 @@
 
 use super::{AccelInputs, AccelTuning};
 use crate::heading::G_MPS2;
-use crate::kalman::{rts_into, update, Step};
+use crate::kalman::{rts_each, update, Cholesky, Step};
 use nalgebra::{Matrix2, Matrix5, SMatrix, Vector1, Vector2, Vector5};
 
 /// σ of a speed pseudo-measurement (bound or standstill), m/s.
@@ -24,12 +24,11 @@ pub(super) struct Pass {
 /// `Δd` at the start of the current run of epochs with pulses — the ABS measures the
 /// distance since that start, because the pulses lost in a gap are unknown.
 /// `targets[k]` is a speed pseudo-measurement at epoch `k` (bounds, standstill).
-/// The forward steps and smoothed states of a pass, kept between the passes of
+/// The forward steps of a pass, kept between the passes of
 /// [`super::abs_accel_filter`] so that each reuses the memory of the last.
 #[derive(Default)]
 pub(super) struct Buffers {
     steps: Vec<Step<5>>,
-    smoothed: Vec<(Vector5<f64>, Matrix5<f64>)>,
 }
 
 // The epoch loop walks eight parallel series by index.
@@ -87,7 +86,7 @@ pub(super) fn one_pass(
     let h_v = SMatrix::<f64, 1, 5>::new(0.0, 1.0, 0.0, 0.0, 0.0);
     let r_v = SMatrix::<f64, 1, 1>::new(PSEUDO_SIGMA_MPS.powi(2));
 
-    let Buffers { steps, smoothed } = buffers;
+    let Buffers { steps } = buffers;
     steps.clear();
     steps.reserve(n);
     steps.push(Step { f: Matrix5::identity(), x_pred: x, p_pred: p, x_filt: x, p_filt: p });
@@ -160,24 +159,35 @@ pub(super) fn one_pass(
         gaps.push((s, n - 1));
     }
 
-    rts_into(steps, smoothed);
+    // The smoothed states go straight into the outputs; of the covariances only those
+    // at the ends of the gaps are kept, for the gaps' σ.
     let mut out = Pass {
-        distance_m: Vec::with_capacity(n),
-        speed_mps: Vec::with_capacity(n),
-        distance_sigma_m: Vec::with_capacity(n),
-        bias_mps2: Vec::with_capacity(n),
-        scale_error: Vec::with_capacity(n),
+        distance_m: vec![0.0; n],
+        speed_mps: vec![0.0; n],
+        distance_sigma_m: vec![0.0; n],
+        bias_mps2: vec![0.0; n],
+        scale_error: vec![0.0; n],
         gaps: Vec::with_capacity(gaps.len()),
     };
-    for (k, (xs, ps)) in smoothed.iter().enumerate() {
-        out.distance_m.push(d_nom[k] - xs[0]);
-        out.speed_mps.push(v_nom[k] - xs[1]);
-        out.distance_sigma_m.push(ps[(0, 0)].max(0.0).sqrt());
-        out.bias_mps2.push(xs[2]);
-        out.scale_error.push(xs[3]);
-    }
+    let mut ends: Vec<usize> = gaps.iter().flat_map(|&(s, e)| [s, e]).collect();
+    ends.sort_unstable();
+    ends.dedup();
+    let mut end_cov = vec![Matrix5::zeros(); ends.len()];
+    let mut next_end = ends.len();
+    rts_each(steps, |k, xs, ps| {
+        out.distance_m[k] = d_nom[k] - xs[0];
+        out.speed_mps[k] = v_nom[k] - xs[1];
+        out.distance_sigma_m[k] = ps[(0, 0)].max(0.0).sqrt();
+        out.bias_mps2[k] = xs[2];
+        out.scale_error[k] = xs[3];
+        if next_end > 0 && ends[next_end - 1] == k {
+            next_end -= 1;
+            end_cov[next_end] = *ps;
+        }
+    });
+    let cov = |k: usize| &end_cov[ends.binary_search(&k).expect("every gap end was kept")];
     for (s, e) in gaps {
-        let var = smoothed[e].1[(0, 0)] + smoothed[s].1[(0, 0)] - 2.0 * cross_cov_dd(steps, smoothed, s, e);
+        let var = cov(e)[(0, 0)] + cov(s)[(0, 0)] - 2.0 * cross_cov_dd(steps, cov(e), s, e);
         out.gaps.push((s, e, var));
     }
     out
@@ -198,11 +208,11 @@ fn abs_speed_at(inp: &AccelInputs, k: usize) -> f64 {
 /// Smoothed cross-covariance of the distance error between epochs `s < e`, by chaining
 /// the smoother gains (`P_s(k, e) = C_k · P_s(k+1, e)`); a gap's σ needs it because
 /// both ends of a short gap share most of their error.
-fn cross_cov_dd(steps: &[Step<5>], smoothed: &[(Vector5<f64>, Matrix5<f64>)], s: usize, e: usize) -> f64 {
-    let mut m: Matrix5<f64> = smoothed[e].1;
+fn cross_cov_dd(steps: &[Step<5>], p_e: &Matrix5<f64>, s: usize, e: usize) -> f64 {
+    let mut m: Matrix5<f64> = *p_e;
     for k in (s..e).rev() {
         let fp = steps[k + 1].f * steps[k].p_filt;
-        let Some(ch) = steps[k + 1].p_pred.cholesky() else { return 0.0 };
+        let Some(ch) = Cholesky::new(&steps[k + 1].p_pred) else { return 0.0 };
         m = ch.solve(&fp).transpose() * m;
     }
     m[(0, 0)]

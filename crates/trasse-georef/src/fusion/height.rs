@@ -4,7 +4,7 @@
 //! 1.7 m per kilometre.
 
 use crate::gnss::GnssMeasurement;
-use crate::kalman::{rts, update, Step};
+use crate::kalman::{rts_each, update, Step};
 use nalgebra::{Matrix3, SMatrix, Vector1, Vector3};
 
 /// Heights per epoch, m (`NaN` everywhere without GNSS heights), and their σ.
@@ -53,6 +53,10 @@ pub fn fuse_height(
         }
         steps.push(Step { f, x_pred: xp, p_pred: pp, x_filt: x, p_filt: p });
     }
-    let s = rts(&steps);
-    (s.iter().map(|(x, _)| x[0]).collect(), s.iter().map(|(_, p)| p[(0, 0)].max(0.0).sqrt()).collect())
+    let (mut heights, mut sigmas) = (vec![0.0; steps.len()], vec![0.0; steps.len()]);
+    rts_each(&steps, |k, x, p| {
+        heights[k] = x[0];
+        sigmas[k] = p[(0, 0)].max(0.0).sqrt();
+    });
+    (heights, sigmas)
 }

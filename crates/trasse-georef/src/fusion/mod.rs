@@ -22,14 +22,16 @@
 pub mod align;
 pub mod height;
 mod propagate;
+mod store;
 
 use crate::gnss::{GnssMeasurement, GnssTuning};
 use crate::grid::GridModel;
 use crate::heading::BiasSample;
-use crate::kalman::{rts, update, Step};
+use crate::kalman::{rts_each_by, update};
 use nalgebra::{SMatrix, SVector};
 use propagate::propagate;
 use serde::Serialize;
+use store::Steps;
 use trasse_core::Result;
 
 type V7 = SVector<f64, 7>;
@@ -204,8 +206,8 @@ pub fn fuse(
     p[(GE, GE)] = sigma_g.powi(2).max(1e-8);
     p[(GN, GN)] = sigma_g.powi(2).max(1e-8);
 
-    let mut steps: Vec<Step<7>> = Vec::with_capacity(n);
-    steps.push(Step { f: M7::identity(), x_pred: x, p_pred: p, x_filt: x, p_filt: p });
+    let mut steps = Steps::with_capacity(n);
+    steps.push(&M7::identity(), x, p, None);
     let mut report = FusionReport::default();
     let mut accepted_times: Vec<f64> = Vec::new();
     let mut j = 0usize; // next measurement
@@ -220,6 +222,8 @@ pub fn fuse(
         let (f, q, disp) = propagate(&mut x, i, inp, crs_grid, noise, tau, sigma_g)?;
         p = f * p * f.transpose() + q;
         let (x_pred, p_pred) = (x, p);
+        // Whether an update changed the prediction (a rejected one leaves it untouched).
+        let mut updated = false;
         let (t0, t1) = (inp.epochs_s[i], inp.epochs_s[i + 1]);
         while j < meas.len() && meas[j].time_s <= t1 {
             let m = &meas[j];
@@ -253,6 +257,7 @@ pub fn fuse(
                     }
                 }
             }
+            updated |= u.applied;
             if u.applied {
                 consecutive_rejects = 0;
                 report.fixes_used += 1;
@@ -273,40 +278,44 @@ pub fn fuse(
                 let r2 = b.sigma_rad_s.powi(2) + bias_rw.powi(2) * b.duration_s / 12.0;
                 let r = SMatrix::<f64, 1, 1>::new(r2.max(1e-20));
                 let nu = SVector::<f64, 1>::new(-x[BIAS]);
-                update(&mut x, &mut p, nu, &h, &r, f64::INFINITY);
+                updated |= update(&mut x, &mut p, nu, &h, &r, f64::INFINITY).applied;
             }
         }
-        steps.push(Step { f, x_pred, p_pred, x_filt: x, p_filt: p });
+        steps.push(&f, x_pred, p_pred, updated.then_some((x, p)));
     }
     report.fixes_outside += meas.len() - j;
 
-    let states: Vec<(V7, M7)> = if report.fixes_used > 0 {
-        rts(&steps)
-    } else {
-        steps.iter().map(|s| (s.x_filt, s.p_filt)).collect()
-    };
-    drop(steps);
+    let m = steps.len();
     let mut out = FusionOutput {
-        easting_m: Vec::with_capacity(n),
-        northing_m: Vec::with_capacity(n),
-        grid_heading_rad: Vec::with_capacity(n),
-        sigma_e_m: Vec::with_capacity(n),
-        sigma_n_m: Vec::with_capacity(n),
-        sigma_heading_rad: Vec::with_capacity(n),
-        gyro_bias_rad_s: Vec::with_capacity(n),
-        odometer_scale_error: Vec::with_capacity(n),
+        easting_m: vec![0.0; m],
+        northing_m: vec![0.0; m],
+        grid_heading_rad: vec![0.0; m],
+        sigma_e_m: vec![0.0; m],
+        sigma_n_m: vec![0.0; m],
+        sigma_heading_rad: vec![0.0; m],
+        gyro_bias_rad_s: vec![0.0; m],
+        odometer_scale_error: vec![0.0; m],
         report: FusionReport::default(),
     };
-    for (xs, ps) in &states {
-        out.easting_m.push(xs[E]);
-        out.northing_m.push(xs[N]);
-        out.grid_heading_rad.push(xs[PSI]);
-        out.sigma_e_m.push(ps[(E, E)].max(0.0).sqrt());
-        out.sigma_n_m.push(ps[(N, N)].max(0.0).sqrt());
-        out.sigma_heading_rad.push(ps[(PSI, PSI)].max(0.0).sqrt());
-        out.gyro_bias_rad_s.push(xs[BIAS]);
-        out.odometer_scale_error.push(xs[SCALE]);
+    let mut emit = |k: usize, xs: &V7, ps: &M7| {
+        out.easting_m[k] = xs[E];
+        out.northing_m[k] = xs[N];
+        out.grid_heading_rad[k] = xs[PSI];
+        out.sigma_e_m[k] = ps[(E, E)].max(0.0).sqrt();
+        out.sigma_n_m[k] = ps[(N, N)].max(0.0).sqrt();
+        out.sigma_heading_rad[k] = ps[(PSI, PSI)].max(0.0).sqrt();
+        out.gyro_bias_rad_s[k] = xs[BIAS];
+        out.odometer_scale_error[k] = xs[SCALE];
+    };
+    if report.fixes_used > 0 {
+        rts_each_by(m, |k| steps.step(k), emit);
+    } else {
+        for k in 0..m {
+            let (xs, ps) = steps.filtered(k);
+            emit(k, xs, ps);
+        }
     }
+    drop(steps);
     report.final_gyro_bias_deg_s = out.gyro_bias_rad_s.last().map_or(0.0, |b| b.to_degrees());
     report.mean_odometer_scale_error =
         out.odometer_scale_error.iter().sum::<f64>() / out.odometer_scale_error.len().max(1) as f64;
