@@ -66,6 +66,11 @@ pub fn smooth_pair_interior(
     smooth_scored(t, ys, weights, choice, Some(margin))
 }
 
+/// Golden-section steps after the coarse grid: they narrow the kernel width to about
+/// ±3 % (the bracket of two grid steps of ~0.6 in ln h shrinks by 0.618 per step),
+/// where the score is flat to well below its sampling noise.
+const GOLDEN_STEPS: usize = 6;
+
 /// The smoother, scoring λ by the residuals and influence of the knots in `scored`.
 fn smooth_scored(
     t: &[f64],
@@ -124,7 +129,7 @@ fn smooth_scored(
             let mut c = b - phi * (b - a);
             let mut d = a + phi * (b - a);
             let (mut fc, mut fd) = (score(lambda_for(c.exp())).0, score(lambda_for(d.exp())).0);
-            for _ in 0..10 {
+            for _ in 0..GOLDEN_STEPS {
                 if fc < fd {
                     b = d;
                     d = c;
