@@ -271,8 +271,10 @@ pub fn apply_edits(chain: &mut Chain, edits: &[Edit]) {
 }
 
 /// One pass of proposals over the chain: the best edit per place whose local ΔBIC is
-/// negative, non-overlapping, in chain order. `feet` are the global fit's foot
+/// negative, non-overlapping, in chain order, at the pieces marked `dirty` (those
+/// whose neighbourhood changed since the last pass; all on the first). `feet` are the global fit's foot
 /// stations in drive order (nearly monotone).
+#[allow(clippy::too_many_arguments)]
 pub fn propose_edits(
     chain: &Chain,
     pts: &Points,
@@ -281,6 +283,7 @@ pub fn propose_edits(
     evidence: &[Evidence],
     noise: Noise,
     min_element_m: f64,
+    dirty: &[bool],
 ) -> Vec<Edit> {
     let mut sorted_feet = feet.to_vec();
     // Nearly sorted already; make the window search safe.
@@ -296,6 +299,10 @@ pub fn propose_edits(
     let sta = base.stations();
     let mut originals: std::collections::HashMap<(usize, usize), Option<WindowFit>> = Default::default();
     while i < base.pieces.len() {
+        if !dirty.get(i).copied().unwrap_or(true) {
+            i += 1;
+            continue;
+        }
         let cands = candidates(&base, i, evidence, min_element_m);
         let mut best: Option<(f64, Candidate)> = None;
         let mut best_bonus = 0.0;

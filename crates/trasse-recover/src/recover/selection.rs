@@ -40,6 +40,8 @@ impl SelectionContext<'_> {
         // the noise model of their own pass (it is re-estimated from the residuals), and
         // the passes would then alternate until they run out.
         let mut visited: Vec<(Signature, Chain, Vec<f64>, FitOutcome)> = vec![];
+        let mut dirty = vec![true; chain.pieces.len()];
+        let mut last_noise: Option<(f64, f64)> = None;
         for _pass in 0..self.opts.selection_passes {
             visited.push((signature(chain), chain.clone(), feet.to_vec(), out.clone()));
             let setup = self.setup(chain);
@@ -50,8 +52,36 @@ impl SelectionContext<'_> {
             let bic =
                 |ch: &Chain, cost: f64| cost / noise.0.var_eff + parameter_count(ch) as f64 * noise.0.ln_n;
             let before = (chain.clone(), feet.to_vec(), out.clone(), bic(chain, out.eval.cost));
-            let mut edits =
-                propose_edits(chain, self.pts, feet, &setup, &evidence, noise.0, self.opts.min_element_m);
+            // A noise model that moved changes every ΔBIC: then all pieces are looked at.
+            let now = (noise.0.var_eff, noise.0.ln_n);
+            if last_noise.is_some_and(|(v, l)| {
+                (now.0 / v - 1.0).abs() > NOISE_MOVED || (now.1 - l).abs() > NOISE_MOVED * l
+            }) {
+                dirty = vec![true; chain.pieces.len()];
+            }
+            last_noise = Some(now);
+            let mut edits = propose_edits(
+                chain,
+                self.pts,
+                feet,
+                &setup,
+                &evidence,
+                noise.0,
+                self.opts.min_element_m,
+                &dirty,
+            );
+            // Where this pass proposed anything, applied or not, the next one looks
+            // again; elsewhere nothing changed that could make it propose.
+            let sta = chain.stations();
+            let k_n = chain.pieces.len();
+            let changed: Vec<(f64, f64)> = edits
+                .iter()
+                .map(|e| {
+                    let end = (e.first + e.count + DIRTY_MARGIN).min(k_n);
+                    let to = if end == k_n { f64::INFINITY } else { sta[end] };
+                    (sta[e.first.saturating_sub(DIRTY_MARGIN)], to)
+                })
+                .collect();
             if crate::debug::enabled() {
                 eprintln!(
                     "selection: {} edits, var_eff {:.3e} ln n {:.2}",
@@ -107,6 +137,13 @@ impl SelectionContext<'_> {
             if !improved {
                 break;
             }
+            let (sta, len) = (chain.stations(), chain.length_m());
+            dirty = (0..chain.pieces.len())
+                .map(|k| {
+                    let (a, b) = (sta[k], sta.get(k + 1).copied().unwrap_or(len));
+                    changed.iter().any(|&(lo, hi)| a < hi && b > lo)
+                })
+                .collect();
             if let Some(first) = visited.iter().position(|v| v.0 == signature(chain)) {
                 // A cycle: keep its best state under this pass's noise model.
                 let best = visited[first..]
@@ -364,6 +401,14 @@ impl SelectionContext<'_> {
         (kept > 0).then_some((result, bonus, kept))
     }
 }
+
+/// Pieces on either side of a proposed edit that the next pass of model selection
+/// looks at again.
+const DIRTY_MARGIN: usize = 3;
+
+/// Relative change of the noise model (variance factor, `ln n`) between passes of
+/// model selection beyond which every piece is looked at again.
+const NOISE_MOVED: f64 = 0.01;
 
 /// σ of the end pose (m, m, rad) that [`SelectionContext::settle_locally`] holds a
 /// window to: about what the fitted chain itself knows of its pose.
