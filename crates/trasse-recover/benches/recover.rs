@@ -4,8 +4,8 @@
 //!
 //! Criterion measures 10 k and 100 k; the scaling table at the end times one run of
 //! each size and prints the time per point (flat = linear). The 1 M run joins it with
-//! `TRASSE_BENCH_1M=1`: it takes minutes at present, and the fit does not yet converge
-//! there (the sequential initialisation drifts; see the speed notes of issue 4).
+//! `TRASSE_BENCH_1M=1`: it converges (within 0.04 m of the design everywhere) but takes
+//! about a minute, so the time does not yet grow linearly (see the notes of issue 4).
 //! `examples/bench_once.rs` times a single run of any size (for profiling).
 
 mod common;
