@@ -1,6 +1,6 @@
-//! Model selection over a whole chain: passes of local edits judged by the global
-//! BIC, with cycle detection, and the re-segmentation of pieces left far above the
-//! noise.
+//! Model selection over a whole chain: passes of local edits judged on their own
+//! windows and confirmed by the global BIC, with cycle detection, and the
+//! re-segmentation of pieces left far above the noise.
 
 use super::{bias_of, evidence, noise_model, Observed, DR_TANGENT_KAPPA, MAX_DESIGN_KAPPA};
 use crate::chain::{Chain, State};
@@ -34,7 +34,9 @@ impl SelectionContext<'_> {
         }
     }
 
-    /// Passes of local edits ([`propose_edits`]), each kept when the global BIC agrees.
+    /// Passes of local edits ([`propose_edits`]): those that pay on their own settled
+    /// windows are confirmed by one global fit; failing that, all are applied and
+    /// halved down to the best until the global BIC agrees.
     pub(super) fn select(&self, chain: &mut Chain, feet: &mut [f64], out: &mut FitOutcome) {
         // States at the start of each pass: an edit and its reverse can each win under
         // the noise model of their own pass (it is re-estimated from the residuals), and
