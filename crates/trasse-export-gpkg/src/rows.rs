@@ -5,7 +5,7 @@
 use crate::blob;
 use crate::model::{Table, Value};
 use crate::rtree;
-use crate::sqlite::{q, rtree_table_sql, rtree_triggers_sql, sql_err, Srs, GEOMETRY_COLUMN};
+use crate::sqlite::{in_chunks, q, rtree_table_sql, rtree_triggers_sql, sql_err, Srs, GEOMETRY_COLUMN};
 use rusqlite::{params, Connection, OptionalExtension};
 use std::path::Path;
 use trasse_core::Result;
@@ -211,20 +211,10 @@ pub(crate) fn replace_rows(
         names.insert(0, GEOMETRY_COLUMN.to_string());
     }
     let mut blob = Vec::with_capacity(64);
-    let mut full = None;
     let collect = !matches!(mode, Index::None);
     entries.reserve(if collect { t.rows.len() } else { 0 });
-    for chunk in t.rows.chunks(ROWS_PER_INSERT) {
-        let mut short;
-        let st = if chunk.len() == ROWS_PER_INSERT {
-            match &mut full {
-                Some(st) => st,
-                None => full.insert(tx.prepare(&insert_sql(t.name, &names, ROWS_PER_INSERT)).map_err(&err)?),
-            }
-        } else {
-            short = tx.prepare(&insert_sql(t.name, &names, chunk.len())).map_err(&err)?;
-            &mut short
-        };
+    let sql = |rows: usize| insert_sql(t.name, &names, rows);
+    in_chunks(tx, &t.rows, ROWS_PER_INSERT, sql, &err, |st, chunk| {
         let mut at = 1;
         // The rows of one statement get consecutive fids ending at the last inserted one.
         let mut envelopes = Vec::new();
@@ -241,7 +231,8 @@ pub(crate) fn replace_rows(
             let first = last - chunk.len() as i64 + 1;
             entries.extend(envelopes.into_iter().zip(first..).filter_map(|(e, fid)| Some((fid, e?))));
         }
-    }
+        Ok(())
+    })?;
     match &mode {
         Index::None => {}
         Index::New => {

@@ -22,6 +22,7 @@
 //! when SQLite inserts an entry, so later trigger inserts and deletes see a tree SQLite
 //! could have built itself.
 
+use crate::sqlite::{in_chunks, q};
 use rusqlite::{params, Connection};
 
 /// Most cells SQLite puts in one node (`RTREE_MAXCELLS`).
@@ -106,7 +107,7 @@ pub fn bulk_load(conn: &Connection, name: &str, entries: &[Entry]) -> rusqlite::
     if entries.is_empty() {
         return Ok(());
     }
-    let quoted = |suffix: &str| format!("\"{}_{suffix}\"", name.replace('"', "\"\""));
+    let quoted = |suffix: &str| q(&format!("{name}_{suffix}"));
     let node_bytes: usize =
         conn.query_row(&format!("SELECT length(data) FROM {} WHERE nodeno = 1", quoted("node")), [], |r| {
             r.get::<_, i64>(0)
@@ -180,31 +181,26 @@ const ENTRIES_PER_INSERT: usize = 100;
 /// Inserts (or replaces) `entries` into the R-tree `name` through SQLite, as the
 /// GeoPackage insert trigger does for one row, many per statement.
 pub fn insert(conn: &Connection, name: &str, entries: &[Entry]) -> rusqlite::Result<()> {
-    let table = format!("\"{}\"", name.replace('"', "\"\""));
+    let table = q(name);
     let sql = |rows: usize| {
         format!("INSERT OR REPLACE INTO {table} VALUES {}", vec!["(?, ?, ?, ?, ?)"; rows].join(", "))
     };
-    let mut full = None;
-    for chunk in entries.chunks(ENTRIES_PER_INSERT) {
-        let mut short;
-        let st = if chunk.len() == ENTRIES_PER_INSERT {
-            match &mut full {
-                Some(st) => st,
-                None => full.insert(conn.prepare(&sql(ENTRIES_PER_INSERT))?),
+    in_chunks(
+        conn,
+        entries,
+        ENTRIES_PER_INSERT,
+        sql,
+        |e| e,
+        |st, chunk| {
+            for (i, (id, b)) in chunk.iter().enumerate() {
+                st.raw_bind_parameter(5 * i + 1, id)?;
+                for (k, v) in b.iter().enumerate() {
+                    st.raw_bind_parameter(5 * i + 2 + k, v)?;
+                }
             }
-        } else {
-            short = conn.prepare(&sql(chunk.len()))?;
-            &mut short
-        };
-        for (i, (id, b)) in chunk.iter().enumerate() {
-            st.raw_bind_parameter(5 * i + 1, id)?;
-            for (k, v) in b.iter().enumerate() {
-                st.raw_bind_parameter(5 * i + 2 + k, v)?;
-            }
-        }
-        st.raw_execute()?;
-    }
-    Ok(())
+            st.raw_execute().map(|_| ())
+        },
+    )
 }
 
 /// The box `[minx, maxx, miny, maxy]` of every entry of the R-tree `name`, `None` when
@@ -213,7 +209,7 @@ pub fn insert(conn: &Connection, name: &str, entries: &[Entry]) -> rusqlite::Res
 /// equals `min(minx)`, `max(maxx)`, … over all entries — read from one row instead of a
 /// scan of the whole index.
 pub fn extent(conn: &Connection, name: &str) -> rusqlite::Result<Option<[f64; 4]>> {
-    let table = format!("\"{}_node\"", name.replace('"', "\"\""));
+    let table = q(&format!("{name}_node"));
     let root: Vec<u8> =
         conn.query_row(&format!("SELECT data FROM {table} WHERE nodeno = 1"), [], |r| r.get(0))?;
     let cells = root.get(2..4).map_or(0, |b| usize::from(u16::from_be_bytes([b[0], b[1]])));
@@ -244,25 +240,20 @@ const PAIRS_PER_INSERT: usize = 200;
 fn insert_pairs(conn: &Connection, table: &str, columns: &str, pairs: &[(i64, i64)]) -> rusqlite::Result<()> {
     let sql =
         |rows: usize| format!("INSERT INTO {table} ({columns}) VALUES {}", vec!["(?, ?)"; rows].join(", "));
-    let mut full = None;
-    for chunk in pairs.chunks(PAIRS_PER_INSERT) {
-        let mut short;
-        let st = if chunk.len() == PAIRS_PER_INSERT {
-            match &mut full {
-                Some(st) => st,
-                None => full.insert(conn.prepare(&sql(PAIRS_PER_INSERT))?),
+    in_chunks(
+        conn,
+        pairs,
+        PAIRS_PER_INSERT,
+        sql,
+        |e| e,
+        |st, chunk| {
+            for (i, (a, b)) in chunk.iter().enumerate() {
+                st.raw_bind_parameter(2 * i + 1, a)?;
+                st.raw_bind_parameter(2 * i + 2, b)?;
             }
-        } else {
-            short = conn.prepare(&sql(chunk.len()))?;
-            &mut short
-        };
-        for (i, (a, b)) in chunk.iter().enumerate() {
-            st.raw_bind_parameter(2 * i + 1, a)?;
-            st.raw_bind_parameter(2 * i + 2, b)?;
-        }
-        st.raw_execute()?;
-    }
-    Ok(())
+            st.raw_execute().map(|_| ())
+        },
+    )
 }
 
 #[cfg(test)]

@@ -57,6 +57,35 @@ pub(crate) fn sql_err(path: &Path) -> impl Fn(rusqlite::Error) -> Error + '_ {
     move |e| Error::io(path, std::io::Error::other(format!("GeoPackage: {e}")))
 }
 
+/// Runs a multi-row statement over `items`, `per` rows at a time: `sql(rows)` is the
+/// statement for that many rows; the one for full chunks is prepared once, a short last
+/// chunk gets its own. `run` binds a chunk's rows and executes (one statement per row
+/// would cost more than the row). Errors of `prepare` go through `map_err`.
+pub(crate) fn in_chunks<T, E>(
+    conn: &Connection,
+    items: &[T],
+    per: usize,
+    sql: impl Fn(usize) -> String,
+    map_err: impl Fn(rusqlite::Error) -> E,
+    mut run: impl FnMut(&mut rusqlite::Statement<'_>, &[T]) -> std::result::Result<(), E>,
+) -> std::result::Result<(), E> {
+    let mut full = None;
+    for chunk in items.chunks(per) {
+        let mut short;
+        let st = if chunk.len() == per {
+            match &mut full {
+                Some(st) => st,
+                None => full.insert(conn.prepare(&sql(per)).map_err(&map_err)?),
+            }
+        } else {
+            short = conn.prepare(&sql(chunk.len())).map_err(&map_err)?;
+            &mut short
+        };
+        run(st, chunk)?;
+    }
+    Ok(())
+}
+
 /// Quotes an SQL identifier.
 pub(crate) fn q(name: &str) -> String {
     format!("\"{}\"", name.replace('"', "\"\""))

@@ -96,6 +96,27 @@ impl Drive {
     }
 }
 
+/// The R-tree of table `t` passes SQLite's `rtreecheck` and has the six GeoPackage
+/// triggers; with `extent`, `gpkg_contents` also holds the extent of its entries.
+/// `label` starts every message.
+fn assert_rtree_sound(c: &Connection, t: &str, label: &str, extent: bool) {
+    let check: String =
+        c.query_row(&format!("SELECT rtreecheck('rtree_{t}_geom')"), [], |r| r.get(0)).unwrap();
+    assert_eq!(check, "ok", "{label}rtree of {t}");
+    let triggers = format!("SELECT count(*) FROM sqlite_master WHERE type = 'trigger' AND tbl_name = '{t}'");
+    assert_eq!(count(c, &triggers), 6, "{label}triggers of {t}");
+    if extent {
+        let extent = |sql: &str| -> [Option<f64>; 4] {
+            c.query_row(sql, [], |r| Ok([r.get(0)?, r.get(1)?, r.get(2)?, r.get(3)?])).unwrap()
+        };
+        assert_eq!(
+            extent(&format!("SELECT min_x, max_x, min_y, max_y FROM gpkg_contents WHERE table_name = '{t}'")),
+            extent(&format!("SELECT min(minx), max(maxx), min(miny), max(maxy) FROM rtree_{t}_geom")),
+            "{label}extent of {t}"
+        );
+    }
+}
+
 fn count(c: &Connection, sql: &str) -> i64 {
     c.query_row(sql, [], |r| r.get(0)).unwrap_or_else(|e| panic!("{sql}: {e}"))
 }
@@ -206,12 +227,7 @@ fn layers_geometry_types_srs_and_counts_match_the_model() {
         );
         // The bulk-loaded index is a valid SQLite R-tree, with the standard six triggers
         // (created after loading it).
-        let check: String =
-            c.query_row(&format!("SELECT rtreecheck('rtree_{t}_geom')"), [], |r| r.get(0)).unwrap();
-        assert_eq!(check, "ok", "rtree of {t}");
-        let triggers =
-            format!("SELECT count(*) FROM sqlite_master WHERE type = 'trigger' AND tbl_name = '{t}'");
-        assert_eq!(count(&c, &triggers), 6, "triggers of {t}");
+        assert_rtree_sound(&c, t, "", false);
     }
     // Its boxes are the points' coordinates rounded outwards to f32.
     let mut st = c
@@ -343,22 +359,9 @@ fn upsert_replaces_one_drive_and_keeps_the_others() {
         // The first drive's bulk-loaded index, after SQLite's own deletes and inserts.
         let joined = format!("SELECT count(*) FROM \"{t}\" JOIN rtree_{t}_geom r ON r.id = fid");
         assert_eq!(count(&c, &joined), rows, "rtree ids of {t}");
-        let check: String =
-            c.query_row(&format!("SELECT rtreecheck('rtree_{t}_geom')"), [], |r| r.get(0)).unwrap();
-        assert_eq!(check, "ok", "rtree of {t}");
-        // The insert trigger set aside during the upsert is back, and works.
-        let triggers =
-            format!("SELECT count(*) FROM sqlite_master WHERE type = 'trigger' AND tbl_name = '{t}'");
-        assert_eq!(count(&c, &triggers), 6, "triggers of {t}");
-        // The extent in gpkg_contents is that of every drive's entries left.
-        let extent = |sql: &str| -> [Option<f64>; 4] {
-            c.query_row(sql, [], |r| Ok([r.get(0)?, r.get(1)?, r.get(2)?, r.get(3)?])).unwrap()
-        };
-        assert_eq!(
-            extent(&format!("SELECT min_x, max_x, min_y, max_y FROM gpkg_contents WHERE table_name = '{t}'")),
-            extent(&format!("SELECT min(minx), max(maxx), min(miny), max(maxy) FROM rtree_{t}_geom")),
-            "extent of {t}"
-        );
+        // The insert trigger set aside during the upsert is back, and the extent in
+        // gpkg_contents is that of every drive's entries left.
+        assert_rtree_sound(&c, t, "", true);
     }
     assert_eq!(d2_rows(&path), before, "d2 untouched");
     assert_eq!(count(&c, "SELECT count(*) FROM layer_styles"), 4, "styles not duplicated");

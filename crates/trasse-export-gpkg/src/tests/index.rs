@@ -38,20 +38,7 @@ fn check_indexes(path: &std::path::Path, step: &str) {
             stored.len(),
             expected.len()
         );
-        let check: String =
-            c.query_row(&format!("SELECT rtreecheck('rtree_{t}_geom')"), [], |r| r.get(0)).unwrap();
-        assert_eq!(check, "ok", "{step}: rtree of {t}");
-        let triggers =
-            format!("SELECT count(*) FROM sqlite_master WHERE type = 'trigger' AND tbl_name = '{t}'");
-        assert_eq!(count(&c, &triggers), 6, "{step}: triggers of {t}");
-        let extent = |sql: &str| -> [Option<f64>; 4] {
-            c.query_row(sql, [], |r| Ok([r.get(0)?, r.get(1)?, r.get(2)?, r.get(3)?])).unwrap()
-        };
-        assert_eq!(
-            extent(&format!("SELECT min_x, max_x, min_y, max_y FROM gpkg_contents WHERE table_name = '{t}'")),
-            extent(&format!("SELECT min(minx), max(maxx), min(miny), max(maxy) FROM rtree_{t}_geom")),
-            "{step}: extent of {t}"
-        );
+        assert_rtree_sound(&c, t, &format!("{step}: "), true);
     }
 }
 
