@@ -12,32 +12,6 @@ use trasse_core::error::{Error, Location, Result};
 /// in and zero 24 MB of fresh pages, which cost more than parsing it.
 const STREAM_BYTES: usize = 1 << 20;
 
-/// Streams the file at `path`: checks its length as [`whole_records`] does, then calls
-/// `each(records, offset)` with consecutive runs of whole records and the byte offset
-/// of the first. A file that shrinks while it is read is an I/O error.
-pub(crate) fn stream_records(
-    path: &Path,
-    record_bytes: usize,
-    lenient: bool,
-    stats: &mut ParseStats,
-    mut each: impl FnMut(&[u8], usize, &mut ParseStats) -> Result<()>,
-) -> Result<()> {
-    let mut f = std::fs::File::open(path).map_err(|e| Error::io(path, e))?;
-    let len = f.metadata().map_err(|e| Error::io(path, e))?.len();
-    let len = usize::try_from(len).map_err(|_| Error::io(path, std::io::Error::other("file too large")))?;
-    let total = whole_records(len, record_bytes, path, lenient, stats)? * record_bytes;
-    let per = (STREAM_BYTES / record_bytes).max(1) * record_bytes;
-    let mut buf = vec![0u8; per.min(total)];
-    let mut done = 0;
-    while done < total {
-        let k = per.min(total - done);
-        f.read_exact(&mut buf[..k]).map_err(|e| Error::io(path, e))?;
-        each(&buf[..k], done, stats)?;
-        done += k;
-    }
-    Ok(())
-}
-
 /// The records of a file held in memory (`path` names it in errors), parsed by
 /// `parse(records, byte offset of the first, stats, out)`.
 pub(crate) fn records_in_memory<T>(
@@ -54,8 +28,10 @@ pub(crate) fn records_in_memory<T>(
     Ok((out, stats))
 }
 
-/// The records of the file at `path`, read in cache-sized runs ([`stream_records`])
-/// instead of into one buffer of the file's size, parsed by `parse`.
+/// The records of the file at `path`, parsed by `parse` in consecutive cache-sized
+/// runs of whole records ([`STREAM_BYTES`]) instead of from one buffer of the file's
+/// size; its length is checked as [`whole_records`] does. A file that shrinks while it
+/// is read is an I/O error.
 pub(crate) fn records_of_file<T>(
     path: &Path,
     record_bytes: usize,
@@ -63,11 +39,21 @@ pub(crate) fn records_of_file<T>(
     mut parse: impl FnMut(&[u8], usize, &mut ParseStats, &mut Vec<T>) -> Result<()>,
 ) -> Result<(Vec<T>, ParseStats)> {
     let mut stats = ParseStats::default();
-    let capacity = std::fs::metadata(path).map_or(0, |m| m.len() as usize / record_bytes);
-    let mut out = Vec::with_capacity(capacity);
-    stream_records(path, record_bytes, lenient, &mut stats, |run, offset, stats| {
-        parse(run, offset, stats, &mut out)
-    })?;
+    let mut f = std::fs::File::open(path).map_err(|e| Error::io(path, e))?;
+    let len = f.metadata().map_err(|e| Error::io(path, e))?.len();
+    let len = usize::try_from(len).map_err(|_| Error::io(path, std::io::Error::other("file too large")))?;
+    let n = whole_records(len, record_bytes, path, lenient, &mut stats)?;
+    let total = n * record_bytes;
+    let per = (STREAM_BYTES / record_bytes).max(1) * record_bytes;
+    let mut buf = vec![0u8; per.min(total)];
+    let mut out = Vec::with_capacity(n);
+    let mut done = 0;
+    while done < total {
+        let k = per.min(total - done);
+        f.read_exact(&mut buf[..k]).map_err(|e| Error::io(path, e))?;
+        parse(&buf[..k], done, &mut stats, &mut out)?;
+        done += k;
+    }
     Ok((out, stats))
 }
 
