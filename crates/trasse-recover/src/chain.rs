@@ -122,6 +122,23 @@ impl Chain {
         }
     }
 
+    /// Whether a line follows piece `k`, in this chain or after its end.
+    fn line_follows(&self, k: usize) -> bool {
+        self.pieces.get(k + 1).map(|n| n.kind).or(self.kind_after) == Some(ElementKind::Line)
+    }
+
+    /// Free controls of piece `k`: its length, and its curvature unless G2 fixes it
+    /// (an arc after a clothoid, a clothoid before a line). The same as the piece's
+    /// [`Law::has_kappa`], without a state.
+    pub fn controls(&self, k: usize) -> usize {
+        let own_kappa = match self.pieces[k].kind {
+            ElementKind::Line => false,
+            ElementKind::Arc => !self.inherits(k),
+            ElementKind::Clothoid => !self.line_follows(k),
+        };
+        1 + usize::from(own_kappa)
+    }
+
     /// Whether piece `k` inherits its curvature from a preceding clothoid (arcs).
     pub fn inherits(&self, k: usize) -> bool {
         self.pieces[k].kind == ElementKind::Arc && self.kind_ahead_of(k) == Some(ElementKind::Clothoid)
@@ -160,8 +177,7 @@ impl Chain {
                 has_kappa: true,
             },
             ElementKind::Clothoid => {
-                let next = self.pieces.get(k + 1).map(|n| n.kind).or(self.kind_after);
-                let next_line = next == Some(ElementKind::Line);
+                let next_line = self.line_follows(k);
                 let k1 = if next_line { 0.0 } else { p.kappa };
                 let l = p.length_m;
                 let c = (k1 - x[XK]) / l;

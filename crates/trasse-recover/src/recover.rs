@@ -423,10 +423,8 @@ fn fit_model(prep: &Prepared, opts: &RecoverOptions, estimate_bias: bool, dr_pri
             fit(&mut chain, &pts, &idx, &mut feet, &setup, opts.max_iterations);
         }
     }
-    if flatten(&mut chain, flat) {
-        let setup = setup_of(&chain);
-        fit(&mut chain, &pts, &idx, &mut feet, &setup, opts.max_iterations);
-    }
+    // Then one fit of the final model, whatever flattening changed.
+    flatten(&mut chain, flat);
     let setup = setup_of(&chain);
     out = fit(&mut chain, &pts, &idx, &mut feet, &setup, opts.max_iterations);
     let params =

@@ -43,8 +43,7 @@ pub struct Evidence {
 
 /// Number of free parameters of a chain (lengths plus free curvatures).
 pub fn parameter_count(chain: &Chain) -> usize {
-    let xs = chain.clone().propagate();
-    (0..chain.pieces.len()).map(|k| 1 + usize::from(chain.law(k, &xs[k]).has_kappa)).sum()
+    (0..chain.pieces.len()).map(|k| chain.controls(k)).sum()
 }
 
 /// Prior weight (in units of `ln n`) in favour of merging two neighbours that no

@@ -309,6 +309,41 @@ impl SelectionContext<'_> {
         Some((out.eval.cost, lo..hi_old))
     }
 
+    /// Replaces pieces `first..first + count` of `result` by `pieces`, settles them
+    /// ([`Self::settle_locally`]) and keeps the change when it pays on its window:
+    /// `ΔRSS/σ² + Δp·ln n − bonus < 0` with `noise = (σ², ln n)`. `old` holds the
+    /// states, stations and piece count of the chain `out` was fitted to, which
+    /// `result` still equals up to the window's end (changes go from the last).
+    #[allow(clippy::too_many_arguments)]
+    fn replace_if_it_pays(
+        &self,
+        result: &mut Chain,
+        old: (&[State], &[f64], usize),
+        feet: &[f64],
+        out: &FitOutcome,
+        (first, count, pieces): (usize, usize, &[crate::chain::Piece]),
+        (var, ln_n): (f64, f64),
+        bonus: f64,
+    ) -> bool {
+        let mut cand = result.clone();
+        cand.pieces.splice(first..first + count, pieces.iter().copied());
+        let Some((cost, span)) = self.settle_locally(old, &mut cand, feet, first, (count, pieces.len()))
+        else {
+            return false;
+        };
+        let old_cost: f64 = out.eval.stages[span.clone()].iter().map(|st| st.cost).sum();
+        // Only pieces inside the window can change their number of controls: the
+        // neighbours at its ends keep their kinds.
+        let new_span = span.start..span.end + pieces.len() - count;
+        let dp = new_span.map(|k| cand.controls(k)).sum::<usize>() as f64
+            - span.map(|k| result.controls(k)).sum::<usize>() as f64;
+        let pays = (cost - old_cost) / var + dp * ln_n - bonus < 0.0;
+        if pays {
+            *result = cand;
+        }
+        pays
+    }
+
     /// The cuts of misfit pieces ([`split_piece`]) that pay on their own windows,
     /// each settled between the chain's poses, misfits nearer than two pieces to a
     /// kept cut left for later; the chain with them and their number, or `None`.
@@ -334,18 +369,17 @@ impl SelectionContext<'_> {
                 continue;
             }
             let Some(split) = split_piece(chain, k, cells) else { continue };
-            let mut cand = result.clone();
             let added = split.pieces.len() - k_n;
-            cand.pieces.splice(k..k + 1, split.pieces[k..k + added + 1].iter().copied());
-            let Some((cost, span)) =
-                self.settle_locally((&xs, &sta, k_n), &mut cand, feet, k, (1, added + 1))
-            else {
-                continue;
-            };
-            let old_cost: f64 = out.eval.stages[span].iter().map(|st| st.cost).sum();
-            let dp = parameter_count(&cand) as f64 - parameter_count(&result) as f64;
-            if (cost - old_cost) / var + dp * ln_n < 0.0 {
-                result = cand;
+            let cut = &split.pieces[k..k + added + 1];
+            if self.replace_if_it_pays(
+                &mut result,
+                (&xs, &sta, k_n),
+                feet,
+                out,
+                (k, 1, cut),
+                (var, ln_n),
+                0.0,
+            ) {
                 kept.push(k);
             }
         }
@@ -366,7 +400,6 @@ impl SelectionContext<'_> {
         edits: &[Edit],
         noise: (f64, f64),
     ) -> Option<(Chain, f64, usize)> {
-        let (var_eff, ln_n) = noise;
         let xs = chain.clone().propagate();
         let sta = chain.stations();
         let k_n = chain.pieces.len();
@@ -385,17 +418,8 @@ impl SelectionContext<'_> {
         let (mut bonus, mut kept) = (0.0, 0usize);
         // From the last, so that the pieces before each edit keep their indices.
         for e in order.iter().rev() {
-            let mut cand = result.clone();
-            cand.pieces.splice(e.first..e.first + e.count, e.pieces.iter().copied());
-            let counts = (e.count, e.pieces.len());
-            let Some((cost, span)) = self.settle_locally((&xs, &sta, k_n), &mut cand, feet, e.first, counts)
-            else {
-                continue;
-            };
-            let old_cost: f64 = out.eval.stages[span].iter().map(|st| st.cost).sum();
-            let dp = parameter_count(&cand) as f64 - parameter_count(&result) as f64;
-            if (cost - old_cost) / var_eff + dp * ln_n - e.bonus < 0.0 {
-                result = cand;
+            let change = (e.first, e.count, &e.pieces[..]);
+            if self.replace_if_it_pays(&mut result, (&xs, &sta, k_n), feet, out, change, noise, e.bonus) {
                 bonus += e.bonus;
                 kept += 1;
             }
