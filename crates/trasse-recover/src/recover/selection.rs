@@ -2,7 +2,7 @@
 //! windows and confirmed by the global BIC, with cycle detection, and the
 //! re-segmentation of pieces left far above the noise.
 
-use super::{bias_of, evidence, noise_model, Observed, DR_TANGENT_KAPPA, MAX_DESIGN_KAPPA};
+use super::{bias_of, evidence, noise_model, signed_residuals, Observed, DR_TANGENT_KAPPA, MAX_DESIGN_KAPPA};
 use crate::chain::{Chain, State};
 use crate::fit::{evaluate, fit, fit_unless_hopeless, FitOutcome, Points, Setup};
 use crate::resegment::{misfits, split_piece, CellSegmentation};
@@ -172,13 +172,11 @@ impl SelectionContext<'_> {
         out: &mut FitOutcome,
         cells: &CellSegmentation,
     ) {
-        let var = self.obs.noise_var;
-        let bic = |ch: &Chain, o: &FitOutcome| {
-            o.eval.cost / var + parameter_count(ch) as f64 * (o.eval.residuals.max(2) as f64).ln()
-        };
+        let (var, ln_n) = self.cut_noise(chain, feet, out);
+        let bic = |ch: &Chain, o: &FitOutcome| o.eval.cost / var + parameter_count(ch) as f64 * ln_n;
         let mut attempts = 0;
         // First every cut that pays on its own window, with one global fit for all.
-        if let Some((mut local, kept)) = self.split_locally(chain, feet, out, cells) {
+        if let Some((mut local, kept)) = self.split_locally(chain, feet, out, cells, (var, ln_n)) {
             let mut local_feet = feet.to_vec();
             let setup = self.setup(&local);
             let local_out =
@@ -223,8 +221,7 @@ impl SelectionContext<'_> {
                 }
                 let mut cand_feet = feet.to_vec();
                 // The cost at which the cut would pay.
-                let n_ln = (out.eval.residuals.max(2) as f64).ln();
-                let pays = (bic(chain, out) - parameter_count(&cand) as f64 * n_ln) * var;
+                let pays = (bic(chain, out) - parameter_count(&cand) as f64 * ln_n) * var;
                 let cand_out = fit_unless_hopeless(
                     &mut cand,
                     self.pts,
@@ -261,6 +258,36 @@ impl SelectionContext<'_> {
 }
 
 impl SelectionContext<'_> {
+    /// The noise model `(σ², ln n_eff)` that misfits and their cuts are judged by: the
+    /// smoother's estimate of the white noise, times the AR(1) variance inflation
+    /// `(1+ρ)/(1−ρ)` of the residuals on the pieces that fit, and the number of
+    /// residuals divided by that inflation. A fused GNSS/INS track's
+    /// errors wander smoothly over hundreds of metres, and against white noise every
+    /// such wander is a "misfit" that model selection merges away again after costly
+    /// fits; the misfits themselves are left out of ρ, or their own systematic
+    /// residuals would hide them.
+    fn cut_noise(&self, chain: &Chain, feet: &[f64], out: &FitOutcome) -> (f64, f64) {
+        let white = self.obs.noise_var;
+        let bad: Vec<usize> = misfits(&out.eval.stages, white).into_iter().map(|m| m.0).collect();
+        let r = signed_residuals(chain, self.pts, feet, self.idx);
+        let sta = chain.stations();
+        let piece = |f: f64| sta.partition_point(|&v| v <= f).saturating_sub(1);
+        let (mut num, mut den) = (0.0, 0.0);
+        for j in 1..r.len() {
+            let k = piece(feet[j]);
+            if k != piece(feet[j - 1]) || bad.contains(&k) {
+                continue;
+            }
+            num += r[j] * r[j - 1];
+            den += r[j] * r[j];
+        }
+        let rho = if den > 0.0 { (num / den).clamp(0.0, 0.98) } else { 0.0 };
+        let inflation = (1.0 + rho) / (1.0 - rho);
+        crate::debug::log(|| format!("cut noise: ρ {rho:.3} on fitting pieces, inflation {inflation:.2}"));
+        let n_eff = (out.eval.residuals as f64 / inflation).max(2.0);
+        (white * inflation, n_eff.ln())
+    }
+
     /// Fits the `count_new` pieces of `cand` from `first` on that replaced pieces
     /// `first..first + count_old` of `old`, with one neighbour on either side, to the points on them: from the
     /// state `old` has at the window's start (held) to the one it has at the window's
@@ -353,9 +380,8 @@ impl SelectionContext<'_> {
         feet: &[f64],
         out: &FitOutcome,
         cells: &CellSegmentation,
+        (var, ln_n): (f64, f64),
     ) -> Option<(Chain, usize)> {
-        let var = self.obs.noise_var;
-        let ln_n = (out.eval.residuals.max(2) as f64).ln();
         let xs = chain.clone().propagate();
         let sta = chain.stations();
         let k_n = chain.pieces.len();
