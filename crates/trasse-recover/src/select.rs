@@ -152,6 +152,16 @@ fn candidates(
             }
         }
     }
+    // The drive starts or ends inside a transition: an arc at either end of the chain
+    // whose other side is a tangent is then a clothoid cut short (same parameters:
+    // its length and the curvature at the chain's end; twice the arc's, for the same
+    // turn).
+    let tangent_inward = |n: Option<Piece>| n.is_some_and(|n| n.kind == ElementKind::Line);
+    let at_end = (i + 1 == k && tangent_inward(prev)) || (i == 0 && tangent_inward(next));
+    if p.kind == ElementKind::Arc && at_end {
+        let kappa = if i == 0 { 0.0 } else { 2.0 * p.kappa };
+        out.push((i, 1, vec![Piece { kind: ElementKind::Clothoid, length_m: p.length_m, kappa }]));
+    }
     // Line → arc when the observed curvature says so (large radii against tangents).
     if p.kind == ElementKind::Line && ev[i].observed_kappa.abs() > 1e-6 {
         out.push((
