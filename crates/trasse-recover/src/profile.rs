@@ -37,6 +37,52 @@ fn height_local(p: &[[f64; 3]], j: usize, s: f64) -> f64 {
     z
 }
 
+/// [`height_local`] and its derivatives by the parameters of PVIs `j−1..=j+2`, in
+/// `grad[(v − j + 1)·NP + c]` (slots of PVIs outside the profile stay zero).
+///
+/// With `Δᵢ = sᵢ₊₁ − sᵢ` and the grade `gᵢ = (zᵢ₊₁ − zᵢ)/Δᵢ`: `∂gᵢ/∂zᵢ₊₁ = 1/Δᵢ`,
+/// `∂gᵢ/∂zᵢ = −1/Δᵢ`, `∂gᵢ/∂sᵢ = gᵢ/Δᵢ`, `∂gᵢ/∂sᵢ₊₁ = −gᵢ/Δᵢ`; a curve's offset
+/// `Δg·u²/(2L)` with `u = L/2 − |s − sᵥ|` adds `u(L − u)/(2L²)·Δg` by `L` and
+/// `sign(s − sᵥ)·u/L·Δg` by `sᵥ`.
+fn height_and_gradient(p: &[[f64; 3]], j: usize, s: f64, grad: &mut [f64; 4 * NP]) -> f64 {
+    let n = p.len();
+    grad.fill(0.0);
+    let slot = |v: usize, c: usize| (v + 1 - j) * NP + c;
+    let delta = |i: usize| p[i + 1][0] - p[i][0];
+    let grade = |i: usize| (p[i + 1][1] - p[i][1]) / delta(i);
+    // factor·∂gᵢ into the gradient.
+    let add_grade = |grad: &mut [f64; 4 * NP], i: usize, factor: f64| {
+        let (d, g) = (delta(i), grade(i));
+        grad[slot(i, 1)] -= factor / d;
+        grad[slot(i + 1, 1)] += factor / d;
+        grad[slot(i, 0)] += factor * g / d;
+        grad[slot(i + 1, 0)] -= factor * g / d;
+    };
+    let g_j = grade(j);
+    let mut z = p[j][1] + g_j * (s - p[j][0]);
+    grad[slot(j, 1)] += 1.0;
+    grad[slot(j, 0)] -= g_j;
+    add_grade(grad, j, s - p[j][0]);
+    for v in [j, j + 1] {
+        if v == 0 || v + 1 >= n {
+            continue;
+        }
+        let l = p[v][2];
+        let d = (s - p[v][0]).abs();
+        if l > 0.0 && d < 0.5 * l {
+            let u = 0.5 * l - d;
+            let q = u * u / (2.0 * l);
+            let dg = grade(v) - grade(v - 1);
+            z += dg * q;
+            add_grade(grad, v, q);
+            add_grade(grad, v - 1, -q);
+            grad[slot(v, 2)] += dg * u * (l - u) / (2.0 * l * l);
+            grad[slot(v, 0)] += dg * (u / l) * (s - p[v][0]).signum();
+        }
+    }
+    z
+}
+
 /// Fitted profile and its a-posteriori σ of unit weight, m.
 #[derive(Debug, Clone, PartialEq)]
 pub struct FittedProfile {
@@ -213,36 +259,25 @@ fn refine(p: &mut Vec<[f64; 3]>, s: &[f64], h: &[f64], w: &[f64]) -> (f64, Vec<f
         }
         c
     };
-    let mut cost = cost_of(p);
-    for _ in 0..15 {
+    // Normal equations (JᵀWJ, JᵀWr) at `p`, with the Jacobian of
+    // [`height_and_gradient`]; only the parameters a point depends on enter.
+    let normal_equations = |p: &[[f64; 3]]| {
         let mut nm = BandedSym::zeros(np, 4 * NP);
         let mut g = vec![0.0; np];
+        let mut grad = [0.0; 4 * NP];
+        let mut jac: Vec<(usize, f64)> = Vec::with_capacity(4 * NP);
         let mut j = 0;
-        // Perturbed in place, one parameter at a time (a copy per point and parameter
-        // would make the pass quadratic in the number of PVIs).
-        let mut q = p.clone();
         for (i, &x) in s.iter().enumerate() {
             while j + 2 < n_p && x >= p[j + 1][0] {
                 j += 1;
             }
-            let r = h[i] - height_local(p, j, x);
-            let v0 = j.saturating_sub(1);
-            let v1 = (j + 2).min(n_p - 1);
-            let mut jac: Vec<(usize, f64)> = Vec::with_capacity(12);
-            for v in v0..=v1 {
-                for c in 0..NP {
-                    let k = v * NP + c;
-                    if fixed(k) {
-                        continue;
-                    }
-                    let d = if c == 1 { 1e-3 } else { 1e-2 };
-                    let original = q[v][c];
-                    q[v][c] = original + d;
-                    let up = height_local(&q, j, x);
-                    q[v][c] = original - d;
-                    let dn = height_local(&q, j, x);
-                    q[v][c] = original;
-                    jac.push((k, (up - dn) / (2.0 * d)));
+            let r = h[i] - height_and_gradient(p, j, x, &mut grad);
+            jac.clear();
+            for (slot, &d) in grad.iter().enumerate() {
+                let v = (j + slot / NP).wrapping_sub(1);
+                let k = v.wrapping_mul(NP).wrapping_add(slot % NP);
+                if d != 0.0 && v < n_p && !fixed(k) {
+                    jac.push((k, d));
                 }
             }
             for &(a, da) in &jac {
@@ -254,6 +289,13 @@ fn refine(p: &mut Vec<[f64; 3]>, s: &[f64], h: &[f64], w: &[f64]) -> (f64, Vec<f
                 }
             }
         }
+        (nm, g)
+    };
+    let mut cost = cost_of(p);
+    // A rejected step leaves `p`, and so its normal equations, as they were.
+    let mut normal: Option<(BandedSym, Vec<f64>)> = None;
+    for _ in 0..15 {
+        let (mut nm, mut g) = normal.get_or_insert_with(|| normal_equations(p)).clone();
         for k in 0..np {
             let d = nm.get(k, k);
             if fixed(k) || d == 0.0 {
@@ -286,6 +328,7 @@ fn refine(p: &mut Vec<[f64; 3]>, s: &[f64], h: &[f64], w: &[f64]) -> (f64, Vec<f
         if c < cost {
             let gain = cost - c;
             *p = q;
+            normal = None;
             cost = c;
             mu = (mu / 3.0).max(1e-9);
             if gain < 1e-10 * cost {
@@ -312,6 +355,38 @@ fn refine(p: &mut Vec<[f64; 3]>, s: &[f64], h: &[f64], w: &[f64]) -> (f64, Vec<f
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn height_gradient_matches_central_differences() {
+        // Four PVIs, both interior ones with curves; points on grades and in curves.
+        let p = vec![[0.0, 100.0, 0.0], [300.0, 109.0, 200.0], [700.0, 101.0, 240.0], [1000.0, 104.0, 0.0]];
+        let mut grad = [0.0; 4 * NP];
+        for s in [10.0, 150.0, 230.0, 299.0, 310.0, 390.0, 450.0, 600.0, 690.0, 760.0, 900.0] {
+            let j = if s < 300.0 {
+                0
+            } else if s < 700.0 {
+                1
+            } else {
+                2
+            };
+            let z = height_and_gradient(&p, j, s, &mut grad);
+            assert!((z - height_local(&p, j, s)).abs() < 1e-12);
+            for (slot, &d) in grad.iter().enumerate() {
+                let v = (j + slot / NP).wrapping_sub(1);
+                if v >= p.len() {
+                    assert_eq!(d, 0.0);
+                    continue;
+                }
+                let c = slot % NP;
+                let step = 1e-5;
+                let (mut up, mut dn) = (p.clone(), p.clone());
+                up[v][c] += step;
+                dn[v][c] -= step;
+                let numeric = (height_local(&up, j, s) - height_local(&dn, j, s)) / (2.0 * step);
+                assert!((d - numeric).abs() < 1e-6, "s {s} PVI {v} parameter {c}: {d} vs {numeric}");
+            }
+        }
+    }
 
     #[test]
     fn recovers_grades_and_a_crest_curve() {
