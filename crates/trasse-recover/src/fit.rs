@@ -531,16 +531,71 @@ pub fn apply_step(chain: &mut Chain, step: &Step, alpha: f64, setup: &Setup, sta
     for (k, (kk, kv)) in step.gains.iter().enumerate() {
         let dev = SVector::<f64, NX>::from_fn(|r, _| (x[r] - before[k][r]) / SZ[r]);
         let u = kv * alpha + kk * dev;
-        let p = &mut chain.pieces[k];
         // The feedback answers the deviations of the states, which the trust region
         // does not bound: its controls are held within the open-loop step's bounds.
-        let bound = control_bounds(p);
-        p.length_m = (p.length_m + (u[0] * SZ[NX]).clamp(-bound[0], bound[0])).max(MIN_LENGTH_M);
-        if stages[k].has_kappa {
-            p.kappa += (u[1] * SZ[NX + 1]).clamp(-bound[1], bound[1]);
+        change_controls(&mut chain.pieces[k], &u, stages[k].has_kappa);
+        x = chain.end_state(k, &x);
+    }
+}
+
+/// Adds the scaled control change `u` to a piece, each component within
+/// [`control_bounds`] and the length at least [`MIN_LENGTH_M`]; the curvature only
+/// when the piece has its own.
+fn change_controls(p: &mut Piece, u: &SVector<f64, NU>, has_kappa: bool) {
+    let bound = control_bounds(p);
+    p.length_m = (p.length_m + (u[0] * SZ[NX]).clamp(-bound[0], bound[0])).max(MIN_LENGTH_M);
+    if has_kappa {
+        p.kappa += (u[1] * SZ[NX + 1]).clamp(-bound[1], bound[1]);
+    }
+}
+
+/// The states a fitted chain passes through and the feedback law of its fit at every
+/// piece, `δuₖ = Kₖ·δxₖ` (scaled units, from a damped Riccati pass at the optimum):
+/// how its controls would answer a deviation of the state entering each piece. See
+/// [`retrack`].
+pub struct Tracker {
+    states: Vec<State>,
+    gains: Vec<SMatrix<f64, NU, NX>>,
+    has_kappa: Vec<bool>,
+}
+
+/// Levenberg–Marquardt damping `μ` of the Riccati pass behind a [`Tracker`]. The
+/// undamped gains of directions the data barely see (lengths traded within a
+/// clothoid–arc–clothoid) answer centimetres with hundreds of metres, and the
+/// rollout diverged on a 1000 km chain (tried: 1e-12, 1e-4, 1e-2 diverge or
+/// overshoot there; 1 does not).
+const TRACKER_DAMPING: f64 = 1.0;
+
+/// The [`Tracker`] of `chain` as fitted (`eval` its evaluation under `setup`);
+/// `None` when a block of the Riccati pass is singular.
+pub fn tracker(chain: &Chain, eval: &Eval, setup: &Setup) -> Option<Tracker> {
+    let step = solve_step(&eval.stages, setup, TRACKER_DAMPING)?;
+    Some(Tracker {
+        states: chain.clone().propagate(),
+        gains: step.gains.iter().map(|g| g.0).collect(),
+        has_kappa: eval.stages.iter().map(|st| st.has_kappa).collect(),
+    })
+}
+
+/// Re-aims the pieces of `chain`, an edit of the tracker's chain, at the states the
+/// tracker's chain passed through: piece `k` with `old_of[k] = Some(j)` (the same
+/// piece before the edit) takes the feedback `Kⱼ·(x̂ₖ − x̄ⱼ)` on the state `x̂ₖ` it
+/// is actually reached with (the closed-loop rollout of [`apply_step`] with no step).
+/// An edited stretch ends in a pose a little off the old one, and over hundreds of
+/// kilometres of single-shooting chain that rotates everything downstream by metres:
+/// the global fit would spend dozens of iterations bringing it back.
+pub fn retrack(chain: &mut Chain, tr: &Tracker, old_of: &[Option<usize>]) {
+    let mut x = chain.start;
+    let mut worst_m: f64 = 0.0;
+    for (k, old) in old_of.iter().enumerate().take(chain.pieces.len()) {
+        if let Some(j) = *old {
+            let dev = SVector::<f64, NX>::from_fn(|r, _| (x[r] - tr.states[j][r]) / SZ[r]);
+            worst_m = worst_m.max(dev[0].hypot(dev[1]));
+            change_controls(&mut chain.pieces[k], &(tr.gains[j] * dev), tr.has_kappa[j]);
         }
         x = chain.end_state(k, &x);
     }
+    crate::debug::log(|| format!("retrack: largest deviation {worst_m:.3} m"));
 }
 
 /// Outcome of a fit.

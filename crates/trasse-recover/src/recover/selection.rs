@@ -4,7 +4,7 @@
 
 use super::{bias_of, evidence, noise_model, signed_residuals, Observed, DR_TANGENT_KAPPA, MAX_DESIGN_KAPPA};
 use crate::chain::{Chain, State};
-use crate::fit::{evaluate, fit, fit_unless_hopeless, FitOutcome, Points, Setup};
+use crate::fit::{evaluate, fit, fit_unless_hopeless, retrack, tracker, FitOutcome, Points, Setup};
 use crate::resegment::{misfits, split_piece, CellSegmentation};
 use crate::select::{apply_edits, parameter_count, propose_edits, Edit};
 use crate::RecoverOptions;
@@ -96,9 +96,11 @@ impl SelectionContext<'_> {
                 break;
             }
             let mut improved = false;
-            if let Some((mut local, bonus, kept)) =
+            if let Some((mut local, bonus, windows)) =
                 self.accept_locally(chain, feet, out, &edits, (noise.0.var_eff, noise.0.ln_n))
             {
+                let kept = windows.len();
+                self.retrack(&mut local, chain, out, &windows);
                 let mut local_feet = feet.to_vec();
                 let setup = self.setup(&local);
                 let local_out =
@@ -117,6 +119,15 @@ impl SelectionContext<'_> {
             edits.sort_by(|a, b| a.dbic.total_cmp(&b.dbic));
             while !edits.is_empty() {
                 apply_edits(chain, &edits);
+                let windows: Vec<Window> = edits
+                    .iter()
+                    .map(|e| Window {
+                        first: e.first,
+                        old_end: e.first + e.count,
+                        new_end: e.first + e.pieces.len(),
+                    })
+                    .collect();
+                self.retrack(chain, &before.0, &before.2, &windows);
                 let bonus: f64 = edits.iter().map(|e| e.bonus).sum();
                 let setup = self.setup(chain);
                 *out = fit(chain, self.pts, self.idx, feet, &setup, self.opts.max_iterations);
@@ -176,7 +187,9 @@ impl SelectionContext<'_> {
         let bic = |ch: &Chain, o: &FitOutcome| o.eval.cost / var + parameter_count(ch) as f64 * ln_n;
         let mut attempts = 0;
         // First every cut that pays on its own window, with one global fit for all.
-        if let Some((mut local, kept)) = self.split_locally(chain, feet, out, cells, (var, ln_n)) {
+        if let Some((mut local, windows)) = self.split_locally(chain, feet, out, cells, (var, ln_n)) {
+            let kept = windows.len();
+            self.retrack(&mut local, chain, out, &windows);
             let mut local_feet = feet.to_vec();
             let setup = self.setup(&local);
             let local_out =
@@ -340,7 +353,8 @@ impl SelectionContext<'_> {
     /// ([`Self::settle_locally`]) and keeps the change when it pays on its window:
     /// `ΔRSS/σ² + Δp·ln n − bonus < 0` with `noise = (σ², ln n)`. `old` holds the
     /// states, stations and piece count of the chain `out` was fitted to, which
-    /// `result` still equals up to the window's end (changes go from the last).
+    /// `result` still equals up to the window's end (changes go from the last). The
+    /// window replaced, when it pays.
     #[allow(clippy::too_many_arguments)]
     fn replace_if_it_pays(
         &self,
@@ -351,29 +365,55 @@ impl SelectionContext<'_> {
         (first, count, pieces): (usize, usize, &[crate::chain::Piece]),
         (var, ln_n): (f64, f64),
         bonus: f64,
-    ) -> bool {
+    ) -> Option<Window> {
         let mut cand = result.clone();
         cand.pieces.splice(first..first + count, pieces.iter().copied());
-        let Some((cost, span)) = self.settle_locally(old, &mut cand, feet, first, (count, pieces.len()))
-        else {
-            return false;
-        };
+        let (cost, span) = self.settle_locally(old, &mut cand, feet, first, (count, pieces.len()))?;
         let old_cost: f64 = out.eval.stages[span.clone()].iter().map(|st| st.cost).sum();
         // Only pieces inside the window can change their number of controls: the
         // neighbours at its ends keep their kinds.
         let new_span = span.start..span.end + pieces.len() - count;
         let dp = new_span.map(|k| cand.controls(k)).sum::<usize>() as f64
-            - span.map(|k| result.controls(k)).sum::<usize>() as f64;
+            - span.clone().map(|k| result.controls(k)).sum::<usize>() as f64;
         let pays = (cost - old_cost) / var + dp * ln_n - bonus < 0.0;
-        if pays {
+        pays.then(|| {
             *result = cand;
+            Window { first: span.start, old_end: span.end, new_end: span.end + pieces.len() - count }
+        })
+    }
+
+    /// `edited` ([`Window`]s of `chain` replaced, settled on their own) re-aimed
+    /// downstream of each window at the states `chain` was fitted to ([`retrack`]).
+    fn retrack(&self, edited: &mut Chain, chain: &Chain, out: &FitOutcome, windows: &[Window]) {
+        let Some(tr) = tracker(chain, &out.eval, &self.setup(chain)) else { return };
+        let mut sorted = windows.to_vec();
+        sorted.sort_by_key(|w| w.first);
+        let mut old_of = Vec::with_capacity(edited.pieces.len());
+        let mut shift = 0isize;
+        let mut next = sorted.iter().peekable();
+        let mut k = 0usize;
+        while k < edited.pieces.len() {
+            match next.peek() {
+                Some(w) if k as isize >= w.first as isize + shift => {
+                    // Inside the window: settled already.
+                    let new_len = w.new_end - w.first;
+                    old_of.extend(std::iter::repeat_n(None, new_len.min(edited.pieces.len() - k)));
+                    k += new_len;
+                    shift += w.new_end as isize - w.old_end as isize;
+                    next.next();
+                }
+                _ => {
+                    old_of.push(Some((k as isize - shift) as usize));
+                    k += 1;
+                }
+            }
         }
-        pays
+        retrack(edited, &tr, &old_of);
     }
 
     /// The cuts of misfit pieces ([`split_piece`]) that pay on their own windows,
     /// each settled between the chain's poses, misfits nearer than two pieces to a
-    /// kept cut left for later; the chain with them and their number, or `None`.
+    /// kept cut left for later; the chain with them and their windows, or `None`.
     fn split_locally(
         &self,
         chain: &Chain,
@@ -381,7 +421,7 @@ impl SelectionContext<'_> {
         out: &FitOutcome,
         cells: &CellSegmentation,
         (var, ln_n): (f64, f64),
-    ) -> Option<(Chain, usize)> {
+    ) -> Option<(Chain, Vec<Window>)> {
         let xs = chain.clone().propagate();
         let sta = chain.stations();
         let k_n = chain.pieces.len();
@@ -389,6 +429,7 @@ impl SelectionContext<'_> {
         ks.sort_unstable();
         let mut result = chain.clone();
         let mut kept: Vec<usize> = vec![];
+        let mut windows = vec![];
         // From the last, so that the pieces before each cut keep their indices.
         for &k in ks.iter().rev() {
             if kept.iter().any(|&j| j <= k + 2) {
@@ -397,7 +438,7 @@ impl SelectionContext<'_> {
             let Some(split) = split_piece(chain, k, cells) else { continue };
             let added = split.pieces.len() - k_n;
             let cut = &split.pieces[k..k + added + 1];
-            if self.replace_if_it_pays(
+            if let Some(w) = self.replace_if_it_pays(
                 &mut result,
                 (&xs, &sta, k_n),
                 feet,
@@ -407,17 +448,18 @@ impl SelectionContext<'_> {
                 0.0,
             ) {
                 kept.push(k);
+                windows.push(w);
             }
         }
-        (!kept.is_empty()).then_some((result, kept.len()))
+        (!kept.is_empty()).then_some((result, windows))
     }
 
     /// The edits that pay on their own windows: each settled between the chain's
     /// poses ([`Self::settle_locally`]) and kept when its window's BIC falls, so
     /// that one global fit checks them all (a global fit per rejected set would make
     /// long tracks quadratic). Of edits closer than two pieces to each other, the
-    /// better is tried and the other left to later passes. Returns the chain with the kept edits and their prior bonus, or
-    /// `None` when none pays.
+    /// better is tried and the other left to later passes. Returns the chain with the
+    /// kept edits, their prior bonus and their windows, or `None` when none pays.
     fn accept_locally(
         &self,
         chain: &Chain,
@@ -425,7 +467,7 @@ impl SelectionContext<'_> {
         out: &FitOutcome,
         edits: &[Edit],
         noise: (f64, f64),
-    ) -> Option<(Chain, f64, usize)> {
+    ) -> Option<(Chain, f64, Vec<Window>)> {
         let xs = chain.clone().propagate();
         let sta = chain.stations();
         let k_n = chain.pieces.len();
@@ -441,17 +483,27 @@ impl SelectionContext<'_> {
         }
         order.sort_by_key(|e| e.first);
         let mut result = chain.clone();
-        let (mut bonus, mut kept) = (0.0, 0usize);
+        let (mut bonus, mut windows) = (0.0, vec![]);
         // From the last, so that the pieces before each edit keep their indices.
         for e in order.iter().rev() {
             let change = (e.first, e.count, &e.pieces[..]);
-            if self.replace_if_it_pays(&mut result, (&xs, &sta, k_n), feet, out, change, noise, e.bonus) {
+            if let Some(w) =
+                self.replace_if_it_pays(&mut result, (&xs, &sta, k_n), feet, out, change, noise, e.bonus)
+            {
                 bonus += e.bonus;
-                kept += 1;
+                windows.push(w);
             }
         }
-        (kept > 0).then_some((result, bonus, kept))
+        (!windows.is_empty()).then_some((result, bonus, windows))
     }
+}
+
+/// Pieces `first..old_end` of a chain replaced by `first..new_end` of its edit.
+#[derive(Debug, Clone, Copy)]
+struct Window {
+    first: usize,
+    old_end: usize,
+    new_end: usize,
 }
 
 /// Pieces on either side of a proposed edit that the next pass of model selection
