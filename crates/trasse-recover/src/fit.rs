@@ -868,6 +868,52 @@ mod tests {
     }
 
     #[test]
+    fn retracking_an_edit_brings_the_chain_downstream_back_onto_the_data() {
+        // The fitted truth, then its first curve 0.5 % sharper (as a window settled
+        // with a slightly different end heading would leave it): downstream, the
+        // chain swings off the points until the pieces after it are re-aimed.
+        let t = truth();
+        let (e, n, s) = sample(&t, 2.0);
+        let w = vec![1.0 / 0.01; e.len()];
+        let pts = Points { e: &e, n: &n, inv_sigma: &w };
+        let idx: Vec<usize> = (0..e.len()).collect();
+        let setup = Setup {
+            anchor_first: true,
+            anchor_last: true,
+            start_prior: None,
+            end_prior: None,
+            free_bias: false,
+            free_start_kappa: false,
+            fixed_start: false,
+        };
+        let mut fitted = t.clone();
+        let eval = evaluate(&mut fitted, &pts, &idx, &mut s.clone(), &setup);
+        let tr = tracker(&fitted, &eval, &setup).expect("the fit's Riccati pass is regular");
+        let mut edited = t.clone();
+        // The arc takes the curvature its clothoid ends with (G2).
+        edited.pieces[1].kappa *= 1.005;
+        // Pieces 0..=2 are the edited window; the rest are the old pieces.
+        let old_of = [None, None, None, Some(3), Some(4), Some(5)];
+        let cost = |c: &mut Chain| evaluate(c, &pts, &idx, &mut s.clone(), &setup).cost;
+        let swung = cost(&mut edited.clone());
+        retrack(&mut edited, &tr, &old_of);
+        let retracked = cost(&mut edited);
+        // Measured: 8.2e6 → 1.3e6 (the damped gains answer only part of it; the
+        // global fit does the rest).
+        assert!(retracked < 0.2 * swung, "cost {swung:.3e} → {retracked:.3e}");
+        // Only the pieces after the window moved.
+        assert_eq!(
+            edited.pieces[..3],
+            {
+                let mut p = t.pieces[..3].to_vec();
+                p[1].kappa *= 1.005;
+                p[2].kappa = p[1].kappa;
+                p
+            }[..]
+        );
+    }
+
+    #[test]
     fn recovers_a_perturbed_chain_exactly_with_sigmas() {
         let t = truth();
         let (e, n, s) = sample(&t, 2.0);
