@@ -5,7 +5,8 @@
 //! Criterion measures 10 k and 100 k; the scaling table at the end times one run of
 //! each size and prints the time per point (flat = linear). The 1 M run joins it with
 //! `TRASSE_BENCH_1M=1`: it converges (within 0.04 m of the design everywhere) but takes
-//! about a minute, so the time does not yet grow linearly (see the notes of issue 4).
+//! 25–28 s (`bench_once`, one core), 45× the 100 k run: the time does not yet grow
+//! linearly (the global fits take more iterations on longer chains; issue 4's notes).
 //! `examples/bench_once.rs` times a single run of any size (for profiling).
 
 mod common;
