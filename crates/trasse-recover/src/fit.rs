@@ -844,6 +844,19 @@ mod tests {
         )
     }
 
+    /// A whole chain held at both ends, start pose free.
+    fn whole_chain() -> Setup {
+        Setup {
+            anchor_first: true,
+            anchor_last: true,
+            start_prior: None,
+            end_prior: None,
+            free_bias: false,
+            free_start_kappa: false,
+            fixed_start: false,
+        }
+    }
+
     /// Points every `step` m along a chain.
     fn sample(c: &Chain, step: f64) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
         let mut c = c.clone();
@@ -877,15 +890,7 @@ mod tests {
         let w = vec![1.0 / 0.01; e.len()];
         let pts = Points { e: &e, n: &n, inv_sigma: &w };
         let idx: Vec<usize> = (0..e.len()).collect();
-        let setup = Setup {
-            anchor_first: true,
-            anchor_last: true,
-            start_prior: None,
-            end_prior: None,
-            free_bias: false,
-            free_start_kappa: false,
-            fixed_start: false,
-        };
+        let setup = whole_chain();
         let mut fitted = t.clone();
         let eval = evaluate(&mut fitted, &pts, &idx, &mut s.clone(), &setup);
         let tr = tracker(&fitted, &eval, &setup).expect("the fit's Riccati pass is regular");
@@ -927,15 +932,7 @@ mod tests {
         }
         let idx: Vec<usize> = (0..e.len()).collect();
         let mut feet = s.clone();
-        let setup = Setup {
-            anchor_first: true,
-            anchor_last: true,
-            start_prior: None,
-            end_prior: None,
-            free_bias: false,
-            free_start_kappa: false,
-            fixed_start: false,
-        };
+        let setup = whole_chain();
         let out = fit(&mut c, &pts, &idx, &mut feet, &setup, 50);
         assert!(out.eval.cost < 1e-12, "cost {} after {} iterations", out.eval.cost, out.iterations);
         for (a, b) in c.pieces.iter().zip(&t.pieces) {

@@ -20,21 +20,7 @@ const NP: usize = 3;
 /// Height of the profile `pvis` (station, elevation, curve length) at `s`, using only
 /// the PVIs around segment `j` (`s` in `[s_j, s_{j+1}]`).
 fn height_local(p: &[[f64; 3]], j: usize, s: f64) -> f64 {
-    let n = p.len();
-    let grade = |i: usize| (p[i + 1][1] - p[i][1]) / (p[i + 1][0] - p[i][0]);
-    let mut z = p[j][1] + grade(j) * (s - p[j][0]);
-    for v in [j, j + 1] {
-        if v == 0 || v + 1 >= n {
-            continue;
-        }
-        let l = p[v][2];
-        let d = (s - p[v][0]).abs();
-        if l > 0.0 && d < 0.5 * l {
-            let dg = grade(v) - grade(v - 1);
-            z += dg * (0.5 * l - d).powi(2) / (2.0 * l);
-        }
-    }
-    z
+    height_and_gradient(p, j, s, &mut [0.0; 4 * NP])
 }
 
 /// [`height_local`] and its derivatives by the parameters of PVIs `j−1..=j+2`, in
@@ -369,8 +355,7 @@ mod tests {
             } else {
                 2
             };
-            let z = height_and_gradient(&p, j, s, &mut grad);
-            assert!((z - height_local(&p, j, s)).abs() < 1e-12);
+            height_and_gradient(&p, j, s, &mut grad);
             for (slot, &d) in grad.iter().enumerate() {
                 let v = (j + slot / NP).wrapping_sub(1);
                 if v >= p.len() {

@@ -26,19 +26,21 @@ fn kinds(a: &Alignment) -> Vec<ElementKind> {
     a.elements.iter().map(|e| e.kind).collect()
 }
 
+/// An alignment of `specs` from one start pose.
+fn design(name: &str, specs: &[ElementSpec]) -> Alignment {
+    Alignment::from_chain(name, Pose::new(1000.0, 2000.0, 0.3), 0.0, specs).unwrap()
+}
+
 #[test]
 fn a_drive_ending_inside_a_transition_ends_on_a_clothoid() {
-    let design = Alignment::from_chain(
+    let design = design(
         "ends in a transition",
-        Pose::new(1000.0, 2000.0, 0.3),
-        0.0,
         &[
             ElementSpec::Line { length_m: 600.0 },
             // The first 80 m of a transition into R = 500 m (A = 200 m).
             ElementSpec::Clothoid { length_m: 80.0, curvature_start_per_m: 0.0, curvature_end_per_m: 1e-3 },
         ],
-    )
-    .unwrap();
+    );
     let found = recover_design(&design);
     assert_eq!(kinds(&found), kinds(&design), "found {}", describe(&found));
     let last = found.elements.last().unwrap();
@@ -47,17 +49,14 @@ fn a_drive_ending_inside_a_transition_ends_on_a_clothoid() {
 
 #[test]
 fn a_drive_starting_inside_a_transition_starts_on_a_clothoid() {
-    let design = Alignment::from_chain(
+    let design = design(
         "starts in a transition",
-        Pose::new(1000.0, 2000.0, 0.3),
-        0.0,
         &[
             // The last 60 m of a transition out of R = 600 m (A = 268 m).
             ElementSpec::Clothoid { length_m: 60.0, curvature_start_per_m: -5e-4, curvature_end_per_m: 0.0 },
             ElementSpec::Line { length_m: 600.0 },
         ],
-    )
-    .unwrap();
+    );
     let found = recover_design(&design);
     assert_eq!(kinds(&found), kinds(&design), "found {}", describe(&found));
     let first = &found.elements[0];
