@@ -588,10 +588,12 @@ pub fn retrack(chain: &mut Chain, tr: &Tracker, old_of: &[Option<usize>]) {
     let mut x = chain.start;
     let mut worst_m: f64 = 0.0;
     for (k, old) in old_of.iter().enumerate().take(chain.pieces.len()) {
-        if let Some(j) = *old {
-            let dev = SVector::<f64, NX>::from_fn(|r, _| (x[r] - tr.states[j][r]) / SZ[r]);
+        // (A piece the tracker does not know is left as it is.)
+        let known = old.and_then(|j| Some((tr.states.get(j)?, tr.gains.get(j)?, *tr.has_kappa.get(j)?)));
+        if let Some((x_old, gain, has_kappa)) = known {
+            let dev = SVector::<f64, NX>::from_fn(|r, _| (x[r] - x_old[r]) / SZ[r]);
             worst_m = worst_m.max(dev[0].hypot(dev[1]));
-            change_controls(&mut chain.pieces[k], &(tr.gains[j] * dev), tr.has_kappa[j]);
+            change_controls(&mut chain.pieces[k], &(gain * dev), has_kappa);
         }
         x = chain.end_state(k, &x);
     }

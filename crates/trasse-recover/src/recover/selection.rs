@@ -386,29 +386,7 @@ impl SelectionContext<'_> {
     /// downstream of each window at the states `chain` was fitted to ([`retrack`]).
     fn retrack(&self, edited: &mut Chain, chain: &Chain, out: &FitOutcome, windows: &[Window]) {
         let Some(tr) = tracker(chain, &out.eval, &self.setup(chain)) else { return };
-        let mut sorted = windows.to_vec();
-        sorted.sort_by_key(|w| w.first);
-        let mut old_of = Vec::with_capacity(edited.pieces.len());
-        let mut shift = 0isize;
-        let mut next = sorted.iter().peekable();
-        let mut k = 0usize;
-        while k < edited.pieces.len() {
-            match next.peek() {
-                Some(w) if k as isize >= w.first as isize + shift => {
-                    // Inside the window: settled already.
-                    let new_len = w.new_end - w.first;
-                    old_of.extend(std::iter::repeat_n(None, new_len.min(edited.pieces.len() - k)));
-                    k += new_len;
-                    shift += w.new_end as isize - w.old_end as isize;
-                    next.next();
-                }
-                _ => {
-                    old_of.push(Some((k as isize - shift) as usize));
-                    k += 1;
-                }
-            }
-        }
-        retrack(edited, &tr, &old_of);
+        retrack(edited, &tr, &old_indices(windows, edited.pieces.len()));
     }
 
     /// The cuts of misfit pieces ([`split_piece`]) that pay on their own windows,
@@ -506,6 +484,33 @@ struct Window {
     new_end: usize,
 }
 
+/// For each of the `count` pieces of a chain edited in `windows`, the index the same
+/// piece had before the edit (`None` inside a window).
+fn old_indices(windows: &[Window], count: usize) -> Vec<Option<usize>> {
+    let mut sorted = windows.to_vec();
+    sorted.sort_by_key(|w| w.first);
+    let mut old_of = Vec::with_capacity(count);
+    let mut shift = 0isize;
+    let mut next = sorted.iter().peekable();
+    let mut k = 0usize;
+    while k < count {
+        match next.peek() {
+            Some(w) if k as isize >= w.first as isize + shift => {
+                let new_len = w.new_end - w.first;
+                old_of.extend(std::iter::repeat_n(None, new_len.min(count - k)));
+                k += new_len;
+                shift += w.new_end as isize - w.old_end as isize;
+                next.next();
+            }
+            _ => {
+                old_of.push(usize::try_from(k as isize - shift).ok());
+                k += 1;
+            }
+        }
+    }
+    old_of
+}
+
 /// Pieces on either side of a proposed edit that the next pass of model selection
 /// looks at again.
 const DIRTY_MARGIN: usize = 3;
@@ -528,3 +533,19 @@ fn signature(chain: &Chain) -> Signature {
 
 /// Re-segmentations tried per fit (each costs a global fit).
 const MAX_SPLIT_ATTEMPTS: usize = 6;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn old_indices_skip_the_windows_and_shift_behind_them() {
+        // Ten pieces: 2..5 became one piece, 7..8 became three (windows given in
+        // the numbering before the edit, in any order).
+        let windows =
+            [Window { first: 7, old_end: 8, new_end: 10 }, Window { first: 2, old_end: 5, new_end: 3 }];
+        let got = old_indices(&windows, 10);
+        let want = [Some(0), Some(1), None, Some(5), Some(6), None, None, None, Some(8), Some(9)];
+        assert_eq!(got, want);
+    }
+}
