@@ -11,17 +11,6 @@
 use crate::chain::{Chain, Moments, Piece, State, ZVec, NU, NX, NZ};
 use nalgebra::{SMatrix, SVector};
 
-/// Traces on stderr: one line per Levenberg–Marquardt iteration (`TRASSE_DEBUG_LM`)
-/// and one per fit (`TRASSE_DEBUG_FIT`: points, pieces, iterations, evaluations,
-/// time). The variables are read once.
-fn traces() -> (bool, bool) {
-    static FLAGS: std::sync::OnceLock<(bool, bool)> = std::sync::OnceLock::new();
-    *FLAGS.get_or_init(|| {
-        let on = |name: &str| std::env::var_os(name).is_some();
-        (on("TRASSE_DEBUG_LM"), on("TRASSE_DEBUG_FIT"))
-    })
-}
-
 /// Observed points (grid frame relative to the origin of the series).
 #[derive(Debug, Clone, Copy)]
 pub struct Points<'a> {
@@ -656,7 +645,7 @@ pub fn fit_unless_hopeless(
     max_iter: usize,
     good_enough: f64,
 ) -> FitOutcome {
-    let (trace, timed) = traces();
+    let (trace, timed) = (crate::debug::lm_steps(), crate::debug::fits());
     let started = timed.then(std::time::Instant::now);
     let mut evaluations = 2;
     // Foot points converge by themselves: one more evaluation before the first step.
