@@ -4,7 +4,7 @@
 
 use super::{bias_of, evidence, noise_model, signed_residuals, Observed, DR_TANGENT_KAPPA, MAX_DESIGN_KAPPA};
 use crate::chain::{Chain, State};
-use crate::fit::{evaluate, fit, fit_unless_hopeless, retrack, tracker, FitOutcome, Points, Setup};
+use crate::fit::{evaluate, fit, fit_unless_hopeless, retrack, tracker, FitOutcome, Points, Setup, Tracker};
 use crate::resegment::{misfits, split_piece, CellSegmentation};
 use crate::select::{apply_edits, parameter_count, propose_edits, Edit};
 use crate::RecoverOptions;
@@ -96,20 +96,17 @@ impl SelectionContext<'_> {
                 break;
             }
             let mut improved = false;
-            if let Some((mut local, bonus, windows)) =
+            // Every edit below is one of this chain, re-aimed by its feedback laws.
+            let tr = tracker(chain, &out.eval, &setup);
+            if let Some((local, bonus, windows)) =
                 self.accept_locally(chain, feet, out, &edits, (noise.0.var_eff, noise.0.ln_n))
             {
+                let local = self.refit_edited(local, &windows, tr.as_ref(), feet);
+                let b = bic(&local.0, local.2.eval.cost) - bonus;
                 let kept = windows.len();
-                self.retrack(&mut local, chain, out, &windows);
-                let mut local_feet = feet.to_vec();
-                let setup = self.setup(&local);
-                let local_out =
-                    fit(&mut local, self.pts, self.idx, &mut local_feet, &setup, self.opts.max_iterations);
-                let b = bic(&local, local_out.eval.cost) - bonus;
                 crate::debug::log(|| format!("  {kept} edits pay locally: BIC {b:.3} vs {:.3}", before.3));
                 if b <= before.3 + 1e-9 {
-                    (*chain, *out) = (local, local_out);
-                    feet.copy_from_slice(&local_feet);
+                    adopt((chain, feet, out), local);
                     improved = true;
                     edits.clear();
                 }
@@ -118,7 +115,8 @@ impl SelectionContext<'_> {
             // the single best edit.
             edits.sort_by(|a, b| a.dbic.total_cmp(&b.dbic));
             while !edits.is_empty() {
-                apply_edits(chain, &edits);
+                let mut edited = chain.clone();
+                apply_edits(&mut edited, &edits);
                 let windows: Vec<Window> = edits
                     .iter()
                     .map(|e| Window {
@@ -127,24 +125,15 @@ impl SelectionContext<'_> {
                         new_end: e.first + e.pieces.len(),
                     })
                     .collect();
-                self.retrack(chain, &before.0, &before.2, &windows);
+                let edited = self.refit_edited(edited, &windows, tr.as_ref(), feet);
                 let bonus: f64 = edits.iter().map(|e| e.bonus).sum();
-                let setup = self.setup(chain);
-                *out = fit(chain, self.pts, self.idx, feet, &setup, self.opts.max_iterations);
-                if bic(chain, out.eval.cost) - bonus <= before.3 + 1e-9 {
+                let b = bic(&edited.0, edited.2.eval.cost) - bonus;
+                if b <= before.3 + 1e-9 {
+                    adopt((chain, feet, out), edited);
                     improved = true;
                     break;
                 }
-                if crate::debug::enabled() {
-                    eprintln!(
-                        "  {} edits undone: BIC {:.3} > {:.3}",
-                        edits.len(),
-                        bic(chain, out.eval.cost) - bonus,
-                        before.3
-                    );
-                }
-                (*chain, *out) = (before.0.clone(), before.2.clone());
-                feet.copy_from_slice(&before.1);
+                crate::debug::log(|| format!("  {} edits undone: BIC {b:.3} > {:.3}", edits.len(), before.3));
                 edits.truncate(edits.len() / 2);
             }
             if !improved {
@@ -164,8 +153,7 @@ impl SelectionContext<'_> {
                     .min_by(|a, b| bic(&a.1, a.3.eval.cost).total_cmp(&bic(&b.1, b.3.eval.cost)))
                     .expect("the cycle has a state");
                 if bic(&best.1, best.3.eval.cost) < bic(chain, out.eval.cost) {
-                    (*chain, *out) = (best.1.clone(), best.3.clone());
-                    feet.copy_from_slice(&best.2);
+                    adopt((chain, feet, out), (best.1.clone(), best.2.clone(), best.3.clone()));
                 }
                 crate::debug::log(|| "selection: cycle, stopped".into());
                 break;
@@ -187,23 +175,14 @@ impl SelectionContext<'_> {
         let bic = |ch: &Chain, o: &FitOutcome| o.eval.cost / var + parameter_count(ch) as f64 * ln_n;
         let mut attempts = 0;
         // First every cut that pays on its own window, with one global fit for all.
-        if let Some((mut local, windows)) = self.split_locally(chain, feet, out, cells, (var, ln_n)) {
+        if let Some((local, windows)) = self.split_locally(chain, feet, out, cells, (var, ln_n)) {
+            let tr = tracker(chain, &out.eval, &self.setup(chain));
+            let local = self.refit_edited(local, &windows, tr.as_ref(), feet);
             let kept = windows.len();
-            self.retrack(&mut local, chain, out, &windows);
-            let mut local_feet = feet.to_vec();
-            let setup = self.setup(&local);
-            let local_out =
-                fit(&mut local, self.pts, self.idx, &mut local_feet, &setup, self.opts.max_iterations);
-            crate::debug::log(|| {
-                format!(
-                    "{kept} cuts pay locally: BIC {:.1} → {:.1}",
-                    bic(chain, out),
-                    bic(&local, &local_out)
-                )
-            });
-            if bic(&local, &local_out) < bic(chain, out) {
-                (*chain, *out) = (local, local_out);
-                feet.copy_from_slice(&local_feet);
+            let (old, new) = (bic(chain, out), bic(&local.0, &local.2));
+            crate::debug::log(|| format!("{kept} cuts pay locally: BIC {old:.1} → {new:.1}"));
+            if new < old {
+                adopt((chain, feet, out), local);
                 attempts += 1;
             }
         }
@@ -252,8 +231,7 @@ impl SelectionContext<'_> {
                     )
                 });
                 if bic(&cand, &cand_out) < bic(chain, out) {
-                    (*chain, *out) = (cand, cand_out);
-                    feet.copy_from_slice(&cand_feet);
+                    adopt((chain, feet, out), (cand, cand_feet, cand_out));
                     improved = true;
                     break;
                 }
@@ -281,14 +259,17 @@ impl SelectionContext<'_> {
     /// residuals would hide them.
     fn cut_noise(&self, chain: &Chain, feet: &[f64], out: &FitOutcome) -> (f64, f64) {
         let white = self.obs.noise_var;
-        let bad: Vec<usize> = misfits(&out.eval.stages, white).into_iter().map(|m| m.0).collect();
+        let mut bad = vec![false; chain.pieces.len()];
+        for (k, _) in misfits(&out.eval.stages, white) {
+            bad[k] = true;
+        }
         let r = signed_residuals(chain, self.pts, feet, self.idx);
         let sta = chain.stations();
         let piece = |f: f64| sta.partition_point(|&v| v <= f).saturating_sub(1);
         let (mut num, mut den) = (0.0, 0.0);
         for j in 1..r.len() {
             let k = piece(feet[j]);
-            if k != piece(feet[j - 1]) || bad.contains(&k) {
+            if k != piece(feet[j - 1]) || bad.get(k).copied().unwrap_or(false) {
                 continue;
             }
             num += r[j] * r[j - 1];
@@ -382,11 +363,24 @@ impl SelectionContext<'_> {
         })
     }
 
-    /// `edited` ([`Window`]s of `chain` replaced, settled on their own) re-aimed
-    /// downstream of each window at the states `chain` was fitted to ([`retrack`]).
-    fn retrack(&self, edited: &mut Chain, chain: &Chain, out: &FitOutcome, windows: &[Window]) {
-        let Some(tr) = tracker(chain, &out.eval, &self.setup(chain)) else { return };
-        retrack(edited, &tr, &old_indices(windows, edited.pieces.len()));
+    /// `edited`, the chain `tr` tracks with `windows` replaced, re-aimed downstream of
+    /// each window at the states that chain was fitted to ([`retrack`]) and then fitted
+    /// as a whole from its feet `feet`: the chain, its feet and its fit.
+    fn refit_edited(
+        &self,
+        mut edited: Chain,
+        windows: &[Window],
+        tr: Option<&Tracker>,
+        feet: &[f64],
+    ) -> (Chain, Vec<f64>, FitOutcome) {
+        if let Some(tr) = tr {
+            let old_of = old_indices(windows, edited.pieces.len());
+            retrack(&mut edited, tr, &old_of);
+        }
+        let mut edited_feet = feet.to_vec();
+        let setup = self.setup(&edited);
+        let out = fit(&mut edited, self.pts, self.idx, &mut edited_feet, &setup, self.opts.max_iterations);
+        (edited, edited_feet, out)
     }
 
     /// The cuts of misfit pieces ([`split_piece`]) that pay on their own windows,
@@ -482,6 +476,15 @@ struct Window {
     first: usize,
     old_end: usize,
     new_end: usize,
+}
+
+/// Makes `fitted` (a chain, its feet and its fit) the current state.
+fn adopt(
+    (chain, feet, out): (&mut Chain, &mut [f64], &mut FitOutcome),
+    fitted: (Chain, Vec<f64>, FitOutcome),
+) {
+    (*chain, *out) = (fitted.0, fitted.2);
+    feet.copy_from_slice(&fitted.1);
 }
 
 /// For each of the `count` pieces of a chain edited in `windows`, the index the same
