@@ -23,11 +23,21 @@ pub fn check_increasing(stream: &str, times: &[f64]) -> Result<()> {
 /// Eq. 6.2: `x = x_i + (x_{i+1} − x_i)/(t_{i+1} − t_i)·(t − t_i)` for `t_i ≤ t ≤ t_{i+1}`;
 /// `None` outside `[times[0], times[last]]`. `times` strictly increasing.
 pub fn interpolate(times: &[f64], values: &[f64], t: f64) -> Option<f64> {
+    interpolate_found(times, values, t, |times| times.partition_point(|&x| x <= t))
+}
+
+/// [`interpolate`] with `upper(times)` finding `times.partition_point(|&x| x <= t)`.
+fn interpolate_found(
+    times: &[f64],
+    values: &[f64],
+    t: f64,
+    upper: impl FnOnce(&[f64]) -> usize,
+) -> Option<f64> {
     let n = times.len().min(values.len());
     if n == 0 || !(t >= times[0] && t <= times[n - 1]) {
         return None;
     }
-    let k = times[..n].partition_point(|&x| x <= t).clamp(1, n.max(2) - 1);
+    let k = upper(&times[..n]).clamp(1, n.max(2) - 1);
     if n == 1 {
         return Some(values[0]);
     }
@@ -45,24 +55,22 @@ pub struct Walk {
 impl Walk {
     /// `times.partition_point(|&x| x <= t)` for sorted `times` and a non-NaN `t`.
     pub fn upper(&mut self, times: &[f64], t: f64) -> usize {
-        let mut k = self.k.min(times.len());
-        while k > 0 && times[k - 1] > t {
-            k -= 1;
-        }
-        while k < times.len() && times[k] <= t {
-            k += 1;
-        }
-        self.k = k;
-        k
+        self.partition_point(times, |x| x <= t)
     }
 
     /// `times.partition_point(|&x| x < t)` for sorted `times` and a non-NaN `t`.
     pub fn lower(&mut self, times: &[f64], t: f64) -> usize {
+        self.partition_point(times, |x| x < t)
+    }
+
+    /// `times.partition_point(before)`, walked from the last answer (`before` true on
+    /// a prefix of `times`).
+    fn partition_point(&mut self, times: &[f64], before: impl Fn(f64) -> bool) -> usize {
         let mut k = self.k.min(times.len());
-        while k > 0 && times[k - 1] >= t {
+        while k > 0 && !before(times[k - 1]) {
             k -= 1;
         }
-        while k < times.len() && times[k] < t {
+        while k < times.len() && before(times[k]) {
             k += 1;
         }
         self.k = k;
@@ -71,15 +79,7 @@ impl Walk {
 
     /// [`interpolate`], its search walked.
     pub fn interpolate(&mut self, times: &[f64], values: &[f64], t: f64) -> Option<f64> {
-        let n = times.len().min(values.len());
-        if n == 0 || !(t >= times[0] && t <= times[n - 1]) {
-            return None;
-        }
-        let k = self.upper(&times[..n], t).clamp(1, n.max(2) - 1);
-        if n == 1 {
-            return Some(values[0]);
-        }
-        Some(lerp(times[k - 1], values[k - 1], times[k], values[k], t))
+        interpolate_found(times, values, t, |times| self.upper(times, t))
     }
 }
 
