@@ -1,12 +1,12 @@
-//! Recovery time against input size: 10 k, 100 k and 1 M positions (1 m spacing, 2 cm
-//! noise) along one long random design of tangents, clothoids and arcs. Goal: 100 k
-//! positions in under 1 s on one core, time growing linearly with the input.
+//! Recovery time against input size: 10 k, 100 k, 300 k and 1 M positions (1 m
+//! spacing, 2 cm noise) along one long random design of tangents, clothoids and arcs.
+//! Goal: 100 k positions in under 1 s on one core, time growing linearly with the input.
 //!
 //! Criterion measures 10 k and 100 k; the scaling table at the end times one run of
-//! each size and prints the time per point (flat = linear). The 1 M run joins it with
-//! `TRASSE_BENCH_1M=1`: it converges (within 0.04 m of the design everywhere) but takes
-//! 25–28 s (`bench_once`, one core), 45× the 100 k run: the time does not yet grow
-//! linearly (the global fits take more iterations on longer chains; issue 4's notes).
+//! each size and prints the time per point (flat = linear) and how far the result lies
+//! from the design. Tracks of more than 60 k points are recovered in blocks
+//! ([`RecoverOptions::block_points`]), which is what keeps the time per point flat;
+//! pinned to one core (`taskset -c 0 cargo bench -p trasse-recover`) it runs on one.
 //! `examples/bench_once.rs` times a single run of any size (for profiling).
 
 mod common;
@@ -32,7 +32,7 @@ fn bench(c: &mut Criterion) {
     group.finish();
 }
 
-/// One timed run per size, with the time per point.
+/// One timed run per size, with the time per point and the distance from the design.
 fn scaling(sizes: &[usize]) {
     println!("scaling (one run each):");
     for &n in sizes {
@@ -41,11 +41,15 @@ fn scaling(sizes: &[usize]) {
         let t0 = std::time::Instant::now();
         let rec = recover_points(&e, &no, None, Some(&sigma), &options()).expect("recovers");
         let secs = t0.elapsed().as_secs_f64();
+        let c = trasse_core::alignment::compare::compare(&design, &rec.alignment);
         println!(
-            "  {n:>9} points: {secs:8.3} s, {:6.2} µs/point, {} elements (design {}), rms {:.4} m",
+            "  {n:>9} points: {secs:8.3} s, {:6.2} µs/point, {} block(s), {} elements (design {}), \
+             max lateral {:.3} m, rms {:.4} m",
             1e6 * secs / n as f64,
+            rec.blocks,
             rec.alignment.elements.len(),
             design.elements.len(),
+            c.lateral.max_abs_m,
             rec.residual_rms_m
         );
     }
@@ -57,9 +61,6 @@ fn main() {
     let mut c = Criterion::default().configure_from_args();
     bench(&mut c);
     c.final_summary();
-    let mut sizes = if quick { vec![10_000] } else { vec![10_000, 100_000] };
-    if !quick && std::env::var_os("TRASSE_BENCH_1M").is_some() {
-        sizes.push(1_000_000);
-    }
+    let sizes = if quick { vec![10_000] } else { vec![10_000, 100_000, 300_000, 1_000_000] };
     scaling(&sizes);
 }

@@ -548,6 +548,23 @@ pub struct Tracker {
     has_kappa: Vec<bool>,
 }
 
+impl Tracker {
+    /// A tracker whose piece `k` is piece `from[k].1` of `trackers[from[k].0]`: the
+    /// pieces of several fitted chains joined into one, each tracked as in its own.
+    pub fn gather(trackers: &[Tracker], from: &[(usize, usize)]) -> Tracker {
+        let pick = |&(t, k): &(usize, usize)| {
+            (trackers[t].states[k], trackers[t].gains[k], trackers[t].has_kappa[k])
+        };
+        let (mut states, mut gains, mut has_kappa) = (vec![], vec![], vec![]);
+        for (x, g, h) in from.iter().map(pick) {
+            states.push(x);
+            gains.push(g);
+            has_kappa.push(h);
+        }
+        Tracker { states, gains, has_kappa }
+    }
+}
+
 /// Levenberg–Marquardt damping `μ` of the Riccati pass behind a [`Tracker`]. The
 /// undamped gains of directions the data barely see (lengths traded within a
 /// clothoid–arc–clothoid) answer centimetres with hundreds of metres, and the

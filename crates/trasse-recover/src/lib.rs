@@ -102,6 +102,10 @@ pub struct RecoverOptions {
     pub max_iterations: usize,
     /// Passes of model selection.
     pub selection_passes: usize,
+    /// Points per block on long tracks: a track of more points is recovered in
+    /// overlapping blocks of about this many, joined and fitted once more as a whole,
+    /// so that time grows linearly with its length (and blocks run in parallel). 0: never.
+    pub block_points: usize,
 }
 
 impl Default for RecoverOptions {
@@ -118,6 +122,7 @@ impl Default for RecoverOptions {
             stop_speed_mps: 0.2,
             max_iterations: 40,
             selection_passes: 8,
+            block_points: 60_000,
         }
     }
 }
@@ -143,6 +148,8 @@ pub struct Recovery {
     pub points_used: usize,
     /// LM iterations of the final fit.
     pub iterations: usize,
+    /// Blocks the track was recovered in (1: as a whole; see [`RecoverOptions::block_points`]).
+    pub blocks: usize,
 }
 
 /// Recovers the alignment of a trajectory (grid coordinates of its CRS).

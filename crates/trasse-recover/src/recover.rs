@@ -18,6 +18,7 @@ use trasse_core::alignment::ElementQuality;
 use trasse_core::registry::CurvatureSample;
 use trasse_core::{Alignment, Element, ElementKind, Error, Pose, Result};
 
+mod blocks;
 mod selection;
 use selection::SelectionContext;
 
@@ -262,7 +263,7 @@ pub(crate) fn run(input: &Input, opts: &RecoverOptions) -> Result<Recovery> {
         // noise the fallback's test assumes.)
         fit_model(&prep, opts, false, true)
     } else {
-        fit_with_fallback(&prep, opts)
+        blocks::fit_in_blocks(&prep, opts).unwrap_or_else(|| fit_with_fallback(&prep, opts))
     };
     finish(input, opts, &prep, fitted)
 }
@@ -337,6 +338,8 @@ struct Fitted {
     params: usize,
     /// Variance inflation of correlated residuals.
     inflation: f64,
+    /// Blocks the model was recovered in (1: whole).
+    blocks: usize,
 }
 
 /// Segmentation, chain, fit and model selection; `estimate_bias` frees the curvature
@@ -370,15 +373,7 @@ fn fit_model(prep: &Prepared, opts: &RecoverOptions, estimate_bias: bool, dr_pri
     let idx: Vec<usize> = (0..c.e.len()).collect();
     // Station scale: the chain's lengths are those of the fitted curve.
     let mut feet = obs.stations.clone();
-    let setup_of = |ch: &Chain| Setup {
-        anchor_first: true,
-        anchor_last: true,
-        start_prior: None,
-        end_prior: None,
-        free_bias: estimate_bias,
-        free_start_kappa: ch.start_kappa_free(),
-        fixed_start: false,
-    };
+    let setup_of = |ch: &Chain| whole_chain_setup(ch, estimate_bias);
     let t_init = std::time::Instant::now();
     sequential_init(&mut chain, &pts, &mut feet, estimate_bias);
     if debug {
@@ -423,15 +418,43 @@ fn fit_model(prep: &Prepared, opts: &RecoverOptions, estimate_bias: bool, dr_pri
             fit(&mut chain, &pts, &idx, &mut feet, &setup, opts.max_iterations);
         }
     }
-    // Then one fit of the final model, whatever flattening changed.
-    flatten(&mut chain, flat);
-    let setup = setup_of(&chain);
-    out = fit(&mut chain, &pts, &idx, &mut feet, &setup, opts.max_iterations);
+    settle_model(prep, opts, chain, feet, estimate_bias, dr_prior)
+}
+
+/// The final fit of a selected model (after flattening the radii beyond any design),
+/// with what BIC needs of it.
+fn settle_model(
+    prep: &Prepared,
+    opts: &RecoverOptions,
+    mut chain: Chain,
+    mut feet: Vec<f64>,
+    estimate_bias: bool,
+    dr_prior: bool,
+) -> Fitted {
+    let inv_sigma: Vec<f64> = prep.c.w.iter().map(|w| w.sqrt()).collect();
+    let pts = Points { e: &prep.c.e, n: &prep.c.n, inv_sigma: &inv_sigma };
+    let idx: Vec<usize> = (0..prep.c.e.len()).collect();
+    flatten(&mut chain, if dr_prior { DR_TANGENT_KAPPA } else { MAX_DESIGN_KAPPA });
+    let setup = whole_chain_setup(&chain, estimate_bias);
+    let out = fit(&mut chain, &pts, &idx, &mut feet, &setup, opts.max_iterations);
     let params =
         parameter_count(&chain) + 3 + usize::from(setup.free_bias) + usize::from(setup.free_start_kappa);
     let noise = noise_model(&chain, &out.eval, &pts, &feet, &idx, &setup);
     let inflation = noise.0.inflation;
-    Fitted { chain, feet, out, setup, params, inflation }
+    Fitted { chain, feet, out, setup, params, inflation, blocks: 1 }
+}
+
+/// How a whole chain is held in its fit: both ends on the first and last points.
+fn whole_chain_setup(chain: &Chain, estimate_bias: bool) -> Setup {
+    Setup {
+        anchor_first: true,
+        anchor_last: true,
+        start_prior: None,
+        end_prior: None,
+        free_bias: estimate_bias,
+        free_start_kappa: chain.start_kappa_free(),
+        fixed_start: false,
+    }
 }
 
 /// The curvature bias as the tangents show it, and its σ (1/m): the mean observed
@@ -641,7 +664,7 @@ const MAX_DESIGN_KAPPA: f64 = 1e-5;
 fn finish(input: &Input, opts: &RecoverOptions, prep: &Prepared, fitted: Fitted) -> Result<Recovery> {
     let Prepared { origin, c, obs, .. } = prep;
     let origin = *origin;
-    let Fitted { chain, feet, out, setup, params, .. } = fitted;
+    let Fitted { chain, feet, out, setup, params, blocks, .. } = fitted;
     let estimate_bias = setup.free_bias;
     let dof = (out.eval.residuals as f64 - params as f64).max(1.0);
     let var0 = out.eval.cost / dof;
@@ -693,18 +716,17 @@ fn finish(input: &Input, opts: &RecoverOptions, prep: &Prepared, fitted: Fitted)
     if let Some(v) = opts.design_speed_kmh {
         crate::design::DesignTable::ras_l().check(&mut alignment, v)?;
     }
-    let stations = alignment.element_stations_m();
+    let starts = alignment.element_stations_m();
     let curvature = feet
         .iter()
         .zip(&obs.curve.curvature_per_m)
         .map(|(f, k)| {
             let sta = f + opts.sta_start_m;
-            let (el, _) = alignment.locate(sta);
-            let _ = &stations;
+            let (el, local) = alignment.locate_in(&starts, sta);
             CurvatureSample {
                 station_m: sta,
                 observed_per_m: k - bias_est,
-                fitted_per_m: alignment.curvature_at(sta),
+                fitted_per_m: alignment.elements[el].curvature_at(local),
                 element: el,
             }
         })
@@ -722,6 +744,7 @@ fn finish(input: &Input, opts: &RecoverOptions, prep: &Prepared, fitted: Fitted)
         smoothing_bandwidth_m: obs.bandwidth_m,
         points_used: c.e.len(),
         iterations: out.iterations,
+        blocks,
     })
 }
 

@@ -291,6 +291,8 @@ pub struct Foot {
 /// station, Newton's method the foot point.
 pub struct Projector<'a> {
     alignment: &'a Alignment,
+    /// Start station of each element (Newton steps locate their station among them).
+    starts_m: Vec<f64>,
     coarse: Vec<(f64, f64, f64)>,
     spacing_m: f64,
     cell_m: f64,
@@ -311,7 +313,8 @@ impl<'a> Projector<'a> {
         for (i, c) in coarse.iter().enumerate() {
             grid.entry(cell(c.1, c.2, cell_m)).or_default().push(i);
         }
-        Projector { alignment, coarse, spacing_m: spacing, cell_m, grid }
+        let starts_m = alignment.element_stations_m();
+        Projector { alignment, starts_m, coarse, spacing_m: spacing, cell_m, grid }
     }
 
     /// Starting stations for the foot search: the nearest coarse sample of every
@@ -388,13 +391,14 @@ impl<'a> Projector<'a> {
         let mut along = 0.0;
         let mut offset = 0.0;
         for _ in 0..50 {
-            let x = a.pose_at(s);
+            let (el, local) = a.locate_in(&self.starts_m, s);
+            let x = a.elements[el].pose_at(local);
             let (te, tn) = crate::angle::azimuth_to_unit(x.heading_rad);
             let (de, dn) = (p.easting_m - x.easting_m, p.northing_m - x.northing_m);
             along = de * te + dn * tn;
             // Left normal of the tangent (tE, tN) is (−tN, tE).
             offset = -de * tn + dn * te;
-            let denom = 1.0 - a.curvature_at(s) * offset;
+            let denom = 1.0 - a.elements[el].curvature_at(local) * offset;
             let step = along / if denom > 0.1 { denom } else { 1.0 };
             let next = (s + step).clamp(lo, hi);
             let moved = (next - s).abs();

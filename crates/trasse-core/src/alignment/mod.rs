@@ -211,6 +211,15 @@ impl Alignment {
         (0, station_m - self.sta_start_m)
     }
 
+    /// [`Self::locate`] in O(log K) for many stations: `starts_m` are the
+    /// [`Self::element_stations_m`] of this alignment, computed once by the caller
+    /// (`locate` walks the elements, which costs O(K) per station on long alignments).
+    pub fn locate_in(&self, starts_m: &[f64], station_m: f64) -> (usize, f64) {
+        let i = starts_m.partition_point(|&s| s <= station_m).saturating_sub(1);
+        let i = i.min(self.elements.len().saturating_sub(1));
+        (i, station_m - starts_m.get(i).copied().unwrap_or(self.sta_start_m))
+    }
+
     /// Pose at a station.
     pub fn pose_at(&self, station_m: f64) -> Pose {
         let (i, s) = self.locate(station_m);

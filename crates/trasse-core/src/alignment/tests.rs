@@ -19,6 +19,18 @@ fn thesis_like() -> Alignment {
 }
 
 #[test]
+fn locating_among_precomputed_stations_agrees_with_walking_the_elements() {
+    let a = Alignment { sta_start_m: 1234.5, ..thesis_like() };
+    let starts = a.element_stations_m();
+    // Before the start, on every boundary, inside each element and beyond the end.
+    let mut stations = vec![1000.0, 1234.5, 1234.5 + 1500.0, 3000.0];
+    stations.extend(starts.iter().flat_map(|&s| [s - 1e-9, s, s + 0.5, s + 199.9]));
+    for s in stations {
+        assert_eq!(a.locate_in(&starts, s), a.locate(s), "station {s}");
+    }
+}
+
+#[test]
 fn arc_points_lie_on_circle() {
     let a = Element::arc(Pose::new(0.0, 0.0, 0.0), 700.0, -1.0 / 585.0).unwrap();
     let (ce, cn) = a.arc_centre().unwrap();

@@ -23,15 +23,7 @@ pub(super) struct SelectionContext<'a> {
 impl SelectionContext<'_> {
     /// How a whole chain is held in its fit.
     pub(super) fn setup(&self, ch: &Chain) -> Setup {
-        Setup {
-            anchor_first: true,
-            anchor_last: true,
-            start_prior: None,
-            end_prior: None,
-            free_bias: self.estimate_bias,
-            free_start_kappa: ch.start_kappa_free(),
-            fixed_start: false,
-        }
+        super::whole_chain_setup(ch, self.estimate_bias)
     }
 
     /// Passes of local edits ([`propose_edits`]): those that pay on their own settled
