@@ -159,8 +159,7 @@ fn trajectory(input: &ExportInput<'_>) -> Result<Table> {
         ],
     );
     let Some(traj) = input.trajectory else { return Ok(t) };
-    let mut finders: Vec<(&Alignment, StationFinder<'_>)> =
-        input.alignments.iter().map(|a| (a, StationFinder::new(a))).collect();
+    let mut finders: Vec<StationFinder<'_>> = input.alignments.iter().map(StationFinder::new).collect();
     let mut sorted: Vec<CurvatureSample> =
         input.curvature.iter().copied().filter(|c| c.station_m.is_finite()).collect();
     sorted.sort_by(|a, b| a.station_m.total_cmp(&b.station_m));
@@ -184,12 +183,12 @@ fn trajectory(input: &ExportInput<'_>) -> Result<Table> {
         // The alignment the epoch lies closest to (usually the only one).
         let hit = finders
             .iter_mut()
-            .filter_map(|(a, f)| f.find(ep.easting_m, ep.northing_m).map(|(sta, off)| (*a, sta, off)))
+            .filter_map(|f| {
+                f.find(ep.easting_m, ep.northing_m).map(|(sta, off)| (f.curvature_at(sta), sta, off))
+            })
             .min_by(|x, y| x.2.abs().total_cmp(&y.2.abs()));
         let (sta, fitted, observed) = match hit {
-            Some((a, sta, _)) => {
-                (Value::real(sta), Value::real(a.curvature_at(sta)), observed_at(&sorted, sta))
-            }
+            Some((k, sta, _)) => (Value::real(sta), Value::real(k), observed_at(&sorted, sta)),
             None => (Value::Null, Value::Null, None),
         };
         t.push(

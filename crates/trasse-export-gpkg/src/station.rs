@@ -1,6 +1,7 @@
 //! Station of a trajectory point on an alignment (orthogonal projection), so that the
 //! `trajectory` layer can carry the fitted and observed curvature at each epoch.
 
+use trasse_core::alignment::Stationed;
 use trasse_core::{Alignment, Pose};
 
 /// Spacing of the coarse samples the search starts from, m.
@@ -18,6 +19,8 @@ pub const MAX_OFFSET_M: f64 = 50.0;
 /// the previous match because trajectory epochs come in travel order.
 pub struct StationFinder<'a> {
     alignment: &'a Alignment,
+    /// The same with its element stations: the Newton steps' lookups in O(log K).
+    stationed: Stationed<'a>,
     samples: Vec<(f64, Pose)>,
     last: usize,
 }
@@ -26,7 +29,7 @@ impl<'a> StationFinder<'a> {
     /// Samples `alignment` for the searches.
     pub fn new(alignment: &'a Alignment) -> Self {
         let samples = alignment.sample(SAMPLE_SPACING_M).into_iter().map(|s| (s.station_m, s.pose)).collect();
-        StationFinder { alignment, samples, last: 0 }
+        StationFinder { alignment, stationed: alignment.stationed(), samples, last: 0 }
     }
 
     fn nearest_in(&self, range: std::ops::Range<usize>, e: f64, n: f64) -> (usize, f64) {
@@ -36,6 +39,11 @@ impl<'a> StationFinder<'a> {
                 (i, (p.easting_m - e).powi(2) + (p.northing_m - n).powi(2))
             })
             .fold((0, f64::INFINITY), |best, c| if c.1 < best.1 { c } else { best })
+    }
+
+    /// Curvature of the alignment at `station_m`, 1/m.
+    pub fn curvature_at(&self, station_m: f64) -> f64 {
+        self.stationed.curvature_at(station_m)
     }
 
     /// Station and signed lateral offset (positive left of the alignment) of the point
@@ -69,12 +77,12 @@ impl<'a> StationFinder<'a> {
         // a micrometre (usually after 2 steps; each costs a clothoid evaluation).
         let mut sta = self.samples[i].0;
         for _ in 0..4 {
-            let p = self.alignment.pose_at(sta);
+            let p = self.stationed.pose_at(sta);
             let (s, c) = p.heading_rad.sin_cos();
             let (de, dn) = (e - p.easting_m, n - p.northing_m);
             let along = de * s + dn * c;
             let left = -de * c + dn * s;
-            let k = self.alignment.curvature_at(sta);
+            let k = self.stationed.curvature_at(sta);
             let step = along / (1.0 - k * left).max(0.1);
             sta += step;
             if step.abs() < 1e-6 {
@@ -85,7 +93,7 @@ impl<'a> StationFinder<'a> {
         if sta < self.alignment.sta_start_m - tol || sta > self.alignment.sta_end_m() + tol {
             return None;
         }
-        let p = self.alignment.pose_at(sta);
+        let p = self.stationed.pose_at(sta);
         let (s, c) = p.heading_rad.sin_cos();
         // Left of azimuth θ is the direction (−cos θ, sin θ) in (E, N).
         let offset = -(e - p.easting_m) * c + (n - p.northing_m) * s;

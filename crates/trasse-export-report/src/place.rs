@@ -35,6 +35,7 @@ pub fn place_epochs(a: &Alignment, t: &Trajectory, max_points: usize) -> Vec<Pla
     }
     let spacing = (a.length_m() / 20_000.0).max(0.5);
     let samples = a.sample(spacing);
+    let stationed = a.stationed();
     let stride = n.div_ceil(max_points).max(1);
     let window_back = (50.0 / spacing).ceil() as usize;
     let window_ahead = (500.0 / spacing).ceil() as usize;
@@ -81,14 +82,14 @@ pub fn place_epochs(a: &Alignment, t: &Trajectory, max_points: usize) -> Vec<Pla
             (e - p.easting_m) * ts + (nn - p.northing_m) * tc
         };
         let mut s = samples[i].station_m + along_at(&samples[i].pose);
-        let mut p = a.pose_at(s);
+        let mut p = stationed.pose_at(s);
         let mut along = along_at(&p);
         for _ in 0..3 {
             if along.abs() < 1e-3 {
                 break;
             }
             s += along;
-            p = a.pose_at(s);
+            p = stationed.pose_at(s);
             along = along_at(&p);
         }
         s += along;

@@ -716,13 +716,13 @@ fn finish(input: &Input, opts: &RecoverOptions, prep: &Prepared, fitted: Fitted)
     if let Some(v) = opts.design_speed_kmh {
         crate::design::DesignTable::ras_l().check(&mut alignment, v)?;
     }
-    let starts = alignment.element_stations_m();
+    let stationed = alignment.stationed();
     let curvature = feet
         .iter()
         .zip(&obs.curve.curvature_per_m)
         .map(|(f, k)| {
             let sta = f + opts.sta_start_m;
-            let (el, local) = alignment.locate_in(&starts, sta);
+            let (el, local) = stationed.locate(sta);
             CurvatureSample {
                 station_m: sta,
                 observed_per_m: k - bias_est,

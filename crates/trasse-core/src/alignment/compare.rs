@@ -291,8 +291,8 @@ pub struct Foot {
 /// station, Newton's method the foot point.
 pub struct Projector<'a> {
     alignment: &'a Alignment,
-    /// Start station of each element (Newton steps locate their station among them).
-    starts_m: Vec<f64>,
+    /// The same with its element stations, for the Newton steps' lookups.
+    stationed: super::Stationed<'a>,
     coarse: Vec<(f64, f64, f64)>,
     spacing_m: f64,
     cell_m: f64,
@@ -313,8 +313,7 @@ impl<'a> Projector<'a> {
         for (i, c) in coarse.iter().enumerate() {
             grid.entry(cell(c.1, c.2, cell_m)).or_default().push(i);
         }
-        let starts_m = alignment.element_stations_m();
-        Projector { alignment, starts_m, coarse, spacing_m: spacing, cell_m, grid }
+        Projector { alignment, stationed: alignment.stationed(), coarse, spacing_m: spacing, cell_m, grid }
     }
 
     /// Starting stations for the foot search: the nearest coarse sample of every
@@ -391,7 +390,7 @@ impl<'a> Projector<'a> {
         let mut along = 0.0;
         let mut offset = 0.0;
         for _ in 0..50 {
-            let (el, local) = a.locate_in(&self.starts_m, s);
+            let (el, local) = self.stationed.locate(s);
             let x = a.elements[el].pose_at(local);
             let (te, tn) = crate::angle::azimuth_to_unit(x.heading_rad);
             let (de, dn) = (p.easting_m - x.easting_m, p.northing_m - x.northing_m);

@@ -211,12 +211,19 @@ impl Alignment {
         (0, station_m - self.sta_start_m)
     }
 
-    /// [`Self::locate`] in O(log K) for many stations: `starts_m` are the
-    /// [`Self::element_stations_m`] of this alignment, computed once by the caller
-    /// (`locate` walks the elements, which costs O(K) per station on long alignments).
+    /// The alignment with its element stations computed once, for many station
+    /// lookups in O(log K) each ([`Self::locate`] walks the elements: O(K) per
+    /// station, which on a long alignment sampled every metre is quadratic).
+    pub fn stationed(&self) -> Stationed<'_> {
+        Stationed { alignment: self, starts_m: self.element_stations_m() }
+    }
+
+    /// [`Self::locate`] by binary search in `starts_m`, this alignment's
+    /// [`Self::element_stations_m`] (for callers that own the alignment and keep its
+    /// stations beside it; otherwise [`Self::stationed`]).
     pub fn locate_in(&self, starts_m: &[f64], station_m: f64) -> (usize, f64) {
-        let i = starts_m.partition_point(|&s| s <= station_m).saturating_sub(1);
-        let i = i.min(self.elements.len().saturating_sub(1));
+        let last = self.elements.len().saturating_sub(1);
+        let i = starts_m.partition_point(|&s| s <= station_m).saturating_sub(1).min(last);
         (i, station_m - starts_m.get(i).copied().unwrap_or(self.sta_start_m))
     }
 
@@ -326,6 +333,33 @@ impl Alignment {
                 Some(e.to_string()),
             )
         })
+    }
+}
+
+/// An [`Alignment`] and the start station of each of its elements: [`Alignment::locate`],
+/// [`Alignment::pose_at`] and [`Alignment::curvature_at`] by binary search.
+#[derive(Debug, Clone)]
+pub struct Stationed<'a> {
+    alignment: &'a Alignment,
+    starts_m: Vec<f64>,
+}
+
+impl Stationed<'_> {
+    /// As [`Alignment::locate`]: the element holding `station_m` and the local distance into it.
+    pub fn locate(&self, station_m: f64) -> (usize, f64) {
+        self.alignment.locate_in(&self.starts_m, station_m)
+    }
+
+    /// As [`Alignment::pose_at`].
+    pub fn pose_at(&self, station_m: f64) -> Pose {
+        let (i, s) = self.locate(station_m);
+        self.alignment.elements[i].pose_at(s)
+    }
+
+    /// As [`Alignment::curvature_at`], 1/m.
+    pub fn curvature_at(&self, station_m: f64) -> f64 {
+        let (i, s) = self.locate(station_m);
+        self.alignment.elements[i].curvature_at(s)
     }
 }
 

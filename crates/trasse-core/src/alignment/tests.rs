@@ -19,14 +19,17 @@ fn thesis_like() -> Alignment {
 }
 
 #[test]
-fn locating_among_precomputed_stations_agrees_with_walking_the_elements() {
+fn stationed_lookups_agree_with_walking_the_elements() {
     let a = Alignment { sta_start_m: 1234.5, ..thesis_like() };
     let starts = a.element_stations_m();
+    let st = a.stationed();
     // Before the start, on every boundary, inside each element and beyond the end.
     let mut stations = vec![1000.0, 1234.5, 1234.5 + 1500.0, 3000.0];
     stations.extend(starts.iter().flat_map(|&s| [s - 1e-9, s, s + 0.5, s + 199.9]));
     for s in stations {
-        assert_eq!(a.locate_in(&starts, s), a.locate(s), "station {s}");
+        assert_eq!(st.locate(s), a.locate(s), "station {s}");
+        assert_eq!(st.pose_at(s), a.pose_at(s), "station {s}");
+        assert_eq!(st.curvature_at(s), a.curvature_at(s), "station {s}");
     }
 }
 

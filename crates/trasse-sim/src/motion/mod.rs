@@ -99,9 +99,10 @@ impl GeoTable {
         let n = (track.length_m() / GEO_TABLE_SPACING_M).ceil() as usize + 2;
         let mut k = Vec::with_capacity(n);
         let mut gamma_rad = Vec::with_capacity(n);
+        let stationed = track.alignment.stationed();
         for i in 0..n {
             let sta = track.sta_start_m() + i as f64 * GEO_TABLE_SPACING_M;
-            let pose = track.alignment.pose_at(sta.min(track.sta_end_m()));
+            let pose = stationed.pose_at(sta.min(track.sta_end_m()));
             let (lat, lon) = crs.to_geographic(pose.easting_m, pose.northing_m)?;
             let f = crs.grid_factors(lat, lon)?;
             let (h, _) = track.profile.evaluate(sta);
@@ -148,6 +149,8 @@ pub struct Drive<'a> {
     /// Local gravity at the start, m/s².
     pub gravity_mps2: f64,
     geo: GeoTable,
+    /// The track's alignment with its element stations (lookups in O(log K)).
+    stationed: trasse_core::alignment::Stationed<'a>,
 }
 
 impl<'a> Drive<'a> {
@@ -158,7 +161,7 @@ impl<'a> Drive<'a> {
         let start = track.alignment.pose_at(track.sta_start_m());
         let (lat, _) = crs.to_geographic(start.easting_m, start.northing_m)?;
         let gravity_mps2 = normal_gravity_mps2(lat, track.profile.evaluate(track.sta_start_m()).0);
-        Ok(Drive { track, crs, plan, t0_s, gravity_mps2, geo })
+        Ok(Drive { track, crs, plan, t0_s, gravity_mps2, geo, stationed: track.alignment.stationed() })
     }
 
     /// Duration of the logs, s.
@@ -176,7 +179,7 @@ impl<'a> Drive<'a> {
         let kin = self.plan.at(time_s - self.t0_s);
         let station_m = (self.track.sta_start_m() + kin.distance_m).min(self.track.sta_end_m());
         let alignment = &self.track.alignment;
-        let (i, local) = alignment.locate(station_m);
+        let (i, local) = self.stationed.locate(station_m);
         let element = &alignment.elements[i];
         let pose = element.pose_at(local);
         let kappa = element.curvature_at(local);
@@ -221,7 +224,7 @@ impl<'a> Drive<'a> {
         let (k, _) = self.geo.at(station_m);
         let ground_per_grid = (1.0 + (grade * k).powi(2)).sqrt() / k;
         GroundRates {
-            curvature_per_m: self.track.alignment.curvature_at(station_m),
+            curvature_per_m: self.stationed.curvature_at(station_m),
             ground_to_grid: k,
             ground_per_grid,
             speed_mps: kin.speed_mps * ground_per_grid,
