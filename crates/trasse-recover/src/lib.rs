@@ -25,6 +25,9 @@
 //!    Pieces left far above the noise are cut by a finer segmentation of their
 //!    stretch ([`resegment`]). On dead-reckoned tracks, whose position errors are random walks, splits that
 //!    the curvature domain cannot tell from noise are undone ([`simplify`]).
+//!    Tracks longer than [`RecoverOptions::block_points`] go through steps 4–6 in
+//!    overlapping blocks (in parallel), joined at a piece boundary both neighbours
+//!    found and fitted once more as a whole: time linear in the length.
 //! 7. **Vertical profile** ([`profile`]) and **design checks** ([`design`], RAS-L
 //!    table `schemas/design-speed-ras-l.toml`).
 //!

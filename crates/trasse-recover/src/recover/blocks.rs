@@ -6,9 +6,11 @@
 //! Why: model selection on a whole chain confirms its edits by global fits, and one
 //! trouble spot (a fit that crawls, an edit that throws the chain downstream off the
 //! data) costs iterations of the whole track. The longer the track, the more such
-//! spots, so time grew faster than the number of points (4.4 s for 300 k points,
-//! 26 s for 1 M, against 0.6 s for 100 k). A block bounds what one spot costs; the
-//! joined chain starts the global fit next to its optimum.
+//! spots, so time grew faster than the number of points. A block bounds what one spot
+//! costs, and the joined chain starts the global fit next to its optimum (one
+//! iteration on the benchmark's 1 M points). Measured with `examples/bench_once`
+//! pinned to one core (`taskset -c 0`): 300 k points 4.4 s whole, 2.8–3.1 s in blocks;
+//! 1 M points 25–28 s whole, 8.7–9.4 s in blocks, as close to the design (0.031 m).
 
 use super::{bin, fit_with_fallback, settle_model, Fitted, Observed, Prepared};
 use crate::arclength::Cleaned;
@@ -78,8 +80,14 @@ pub(super) fn fit_in_blocks(prep: &Prepared, opts: &RecoverOptions) -> Option<Fi
     let blocks: Vec<Block> = ranges
         .par_iter()
         .map(|&(a, b)| {
+            let t = std::time::Instant::now();
             let sub = block_of(prep, a, b);
-            Block { fitted: fit_with_fallback(&sub, opts), first_point: a, station0_m: stations[a] }
+            let fitted = fit_with_fallback(&sub, opts);
+            crate::debug::log(|| {
+                let secs = t.elapsed().as_secs_f64();
+                format!("block of points {a}..{b}: {} pieces, {secs:.3} s", fitted.chain.pieces.len())
+            });
+            Block { fitted, first_point: a, station0_m: stations[a] }
         })
         .collect();
     crate::debug::log(|| format!("{count} blocks recovered in {:.3} s", t0.elapsed().as_secs_f64()));
@@ -235,7 +243,11 @@ fn joined_feet(prep: &Prepared, blocks: &[Block], chain: &Chain, from: &[(usize,
                 j += 1;
             }
             let blk = &blocks[j];
-            let foot = blk.fitted.feet[p - blk.first_point] + shift[j];
+            // (Every point lies in its block; the smoothed station is the fallback.)
+            let foot = p
+                .checked_sub(blk.first_point)
+                .and_then(|i| blk.fitted.feet.get(i))
+                .map_or(prep.obs.stations[p], |f| f + shift[j]);
             last = last.max(foot);
             last
         })
