@@ -674,13 +674,10 @@ fn finish(input: &Input, opts: &RecoverOptions, prep: &Prepared, fitted: Fitted)
     let mut elements = Vec::with_capacity(chain.pieces.len());
     // Geometry with the bias removed, from the fitted start pose.
     let mut pose = Pose::new(chain.start[0] + origin.0, chain.start[1] + origin.1, chain.start[2]);
-    let mut k_in = chain.start[XK];
     for (k, p) in chain.pieces.iter().enumerate() {
         let law = chain.law(k, &xs[k]);
         let (k0, k1) = (law.k0, law.k_out);
         let el = make_element(pose, p.length_m, k0, k1, p.kind)?;
-        let _ = k_in;
-        k_in = k1;
         let st = &out.eval.stages[k];
         let cz = &cov[k];
         let sig_l = cz[(NX, NX)].max(0.0).sqrt() * var0.sqrt();
@@ -775,7 +772,6 @@ fn noise_model(
 ) -> (Noise, f64) {
     let params = parameter_count(chain) + 3 + usize::from(setup.free_bias);
     let n = eval.residuals as f64;
-    let _ = &params;
     let var0 = (eval.cost / (n - params as f64).max(1.0)).max(1e-30);
     // Lag-1 autocorrelation of the signed residuals along the drive.
     let r = signed_residuals(chain, pts, feet, idx);
