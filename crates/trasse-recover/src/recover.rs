@@ -89,6 +89,12 @@ fn observe(c: &Cleaned, opts: &RecoverOptions, sigma_known: bool) -> Observed {
     Observed { stations: s, curve, lambda, bandwidth_m: bw, noise_var }
 }
 
+/// The local noise σ of each curvature cell ([`local_noise_sigma`]), at least the
+/// track's `sigma_k` floor; cells within `lag` of each other share their noise.
+fn cell_sigmas(kappa_cells: &[f64], sigma_k: f64, lag: usize) -> Vec<f64> {
+    local_noise_sigma(kappa_cells, 15.max(2 * lag), sigma_k.max(1e-6), lag)
+}
+
 /// Bins a series by station into cells of `step` and fills empty cells.
 fn bin(stations: &[f64], values: &[f64], step: f64) -> Vec<f64> {
     let total = stations[stations.len() - 1];
@@ -226,7 +232,7 @@ pub(crate) fn run(input: &Input, opts: &RecoverOptions) -> Result<Recovery> {
         HeadingBias::Estimate => true,
         HeadingBias::Auto => input.dead_reckoned,
     };
-    let sigma_cells = local_noise_sigma(&kappa_cells, 15.max(2 * lag), sigma_k.max(1e-6), lag);
+    let sigma_cells = cell_sigmas(&kappa_cells, sigma_k, lag);
     let min_cells = ((opts.min_element_m / step).ceil() as usize).max(2);
     let prep = Prepared { origin, c, obs, kappa_cells, sigma_cells, step, min_cells, sigma_k, lag };
     let bias_visible = dead_reckoning && {

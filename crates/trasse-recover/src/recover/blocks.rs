@@ -12,12 +12,11 @@
 //! pinned to one core (`taskset -c 0`): 300 k points 4.4 s whole, 2.8–3.1 s in blocks;
 //! 1 M points 25–28 s whole, 8.7–9.4 s in blocks, as close to the design (0.031 m).
 
-use super::{bin, fit_with_fallback, settle_model, Fitted, Observed, Prepared};
+use super::{bin, cell_sigmas, fit_with_fallback, settle_model, Fitted, Observed, Prepared};
 use crate::arclength::Cleaned;
 use crate::chain::{Chain, Piece};
 use crate::curvature::CurveSeries;
 use crate::fit::{retrack, tracker, Tracker};
-use crate::segment::local_noise_sigma;
 use crate::RecoverOptions;
 use rayon::prelude::*;
 use trasse_core::ElementKind;
@@ -130,7 +129,7 @@ fn block_of(prep: &Prepared, a: usize, b: usize) -> Prepared {
         curvature_per_m: obs.curve.curvature_per_m[a..b].to_vec(),
     };
     let kappa_cells = bin(&stations, &curve.curvature_per_m, prep.step);
-    let sigma_cells = local_noise_sigma(&kappa_cells, 15.max(2 * prep.lag), prep.sigma_k.max(1e-6), prep.lag);
+    let sigma_cells = cell_sigmas(&kappa_cells, prep.sigma_k, prep.lag);
     Prepared {
         origin: prep.origin,
         c: Cleaned {
