@@ -2,6 +2,8 @@
 //! design, for profiling: `cargo run --release --example bench_once -- 100000`. With
 //! `BENCH_WORST` set, it also prints where the recovered alignment lies furthest from
 //! the design, the element pairs around that spot and the design elements not found.
+//! A second argument picks another random design (seed; default 7, the benchmark's);
+//! `BENCH_BLOCK_POINTS` overrides `RecoverOptions::block_points` (0: whole track).
 
 #[path = "../benches/common/mod.rs"]
 mod common;
@@ -10,8 +12,12 @@ use trasse_recover::{recover_points, RecoverOptions, Smoothing};
 
 fn main() {
     let n: usize = std::env::args().nth(1).and_then(|a| a.parse().ok()).unwrap_or(10_000);
-    let (design, e, no) = common::positions(n);
-    let opts = RecoverOptions { smoothing: Smoothing::SigmaM(common::SIGMA_M), ..Default::default() };
+    let seed: u64 = std::env::args().nth(2).and_then(|a| a.parse().ok()).unwrap_or(7);
+    let (design, e, no) = common::positions_on(n, seed);
+    let mut opts = RecoverOptions { smoothing: Smoothing::SigmaM(common::SIGMA_M), ..Default::default() };
+    if let Some(b) = std::env::var("BENCH_BLOCK_POINTS").ok().and_then(|v| v.parse().ok()) {
+        opts.block_points = b;
+    }
     let t0 = std::time::Instant::now();
     let rec = recover_points(&e, &no, None, Some(&vec![common::SIGMA_M; e.len()]), &opts).expect("recovers");
     let secs = t0.elapsed().as_secs_f64();

@@ -40,8 +40,14 @@ pub fn design(length_m: f64, seed: u64) -> Alignment {
 }
 
 /// `n` noisy positions (easting, northing, m) 1 m apart along [`design`] (seed 7).
+#[allow(dead_code)] // (not every user of this module samples the default design)
 pub fn positions(n: usize) -> (Alignment, Vec<f64>, Vec<f64>) {
-    let a = design(n as f64, 7);
+    positions_on(n, 7)
+}
+
+/// [`positions`] along the design of another seed.
+pub fn positions_on(n: usize, design_seed: u64) -> (Alignment, Vec<f64>, Vec<f64>) {
+    let a = design(n as f64, design_seed);
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(1);
     let noise = Normal::new(0.0, SIGMA_M).expect("valid σ");
     let s = a.sample(1.0);
