@@ -43,6 +43,22 @@ pub struct Setup {
     pub fixed_start: bool,
 }
 
+impl Setup {
+    /// A whole chain: both ends on the first and last points, the start pose free, the
+    /// start curvature free when the chain starts on a curve, the bias when asked.
+    pub fn whole_chain(chain: &Chain, free_bias: bool) -> Setup {
+        Setup {
+            anchor_first: true,
+            anchor_last: true,
+            start_prior: None,
+            end_prior: None,
+            free_bias,
+            free_start_kappa: chain.start_kappa_free(),
+            fixed_start: false,
+        }
+    }
+}
+
 /// Quadratic model of one stage: `H = JᵀJ`, `g = Jᵀr`, end-state Jacobian `F`.
 #[derive(Debug, Clone)]
 pub struct Stage {
@@ -852,19 +868,6 @@ mod tests {
         )
     }
 
-    /// A whole chain held at both ends, start pose free.
-    fn whole_chain() -> Setup {
-        Setup {
-            anchor_first: true,
-            anchor_last: true,
-            start_prior: None,
-            end_prior: None,
-            free_bias: false,
-            free_start_kappa: false,
-            fixed_start: false,
-        }
-    }
-
     /// Points every `step` m along a chain.
     fn sample(c: &Chain, step: f64) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
         let mut c = c.clone();
@@ -898,7 +901,7 @@ mod tests {
         let w = vec![1.0 / 0.01; e.len()];
         let pts = Points { e: &e, n: &n, inv_sigma: &w };
         let idx: Vec<usize> = (0..e.len()).collect();
-        let setup = whole_chain();
+        let setup = Setup::whole_chain(&t, false);
         let mut fitted = t.clone();
         let eval = evaluate(&mut fitted, &pts, &idx, &mut s.clone(), &setup);
         let tr = tracker(&fitted, &eval, &setup).expect("the fit's Riccati pass is regular");
@@ -940,7 +943,7 @@ mod tests {
         }
         let idx: Vec<usize> = (0..e.len()).collect();
         let mut feet = s.clone();
-        let setup = whole_chain();
+        let setup = Setup::whole_chain(&c, false);
         let out = fit(&mut c, &pts, &idx, &mut feet, &setup, 50);
         assert!(out.eval.cost < 1e-12, "cost {} after {} iterations", out.eval.cost, out.iterations);
         for (a, b) in c.pieces.iter().zip(&t.pieces) {

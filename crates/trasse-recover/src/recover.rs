@@ -379,7 +379,7 @@ fn fit_model(prep: &Prepared, opts: &RecoverOptions, estimate_bias: bool, dr_pri
     let idx: Vec<usize> = (0..c.e.len()).collect();
     // Station scale: the chain's lengths are those of the fitted curve.
     let mut feet = obs.stations.clone();
-    let setup_of = |ch: &Chain| whole_chain_setup(ch, estimate_bias);
+    let setup_of = |ch: &Chain| Setup::whole_chain(ch, estimate_bias);
     let t_init = std::time::Instant::now();
     sequential_init(&mut chain, &pts, &mut feet, estimate_bias);
     if debug {
@@ -441,26 +441,13 @@ fn settle_model(
     let pts = Points { e: &prep.c.e, n: &prep.c.n, inv_sigma: &inv_sigma };
     let idx: Vec<usize> = (0..prep.c.e.len()).collect();
     flatten(&mut chain, if dr_prior { DR_TANGENT_KAPPA } else { MAX_DESIGN_KAPPA });
-    let setup = whole_chain_setup(&chain, estimate_bias);
+    let setup = Setup::whole_chain(&chain, estimate_bias);
     let out = fit(&mut chain, &pts, &idx, &mut feet, &setup, opts.max_iterations);
     let params =
         parameter_count(&chain) + 3 + usize::from(setup.free_bias) + usize::from(setup.free_start_kappa);
     let noise = noise_model(&chain, &out.eval, &pts, &feet, &idx, &setup);
     let inflation = noise.0.inflation;
     Fitted { chain, feet, out, setup, params, inflation, blocks: 1 }
-}
-
-/// How a whole chain is held in its fit: both ends on the first and last points.
-fn whole_chain_setup(chain: &Chain, estimate_bias: bool) -> Setup {
-    Setup {
-        anchor_first: true,
-        anchor_last: true,
-        start_prior: None,
-        end_prior: None,
-        free_bias: estimate_bias,
-        free_start_kappa: chain.start_kappa_free(),
-        fixed_start: false,
-    }
 }
 
 /// The curvature bias as the tangents show it, and its σ (1/m): the mean observed

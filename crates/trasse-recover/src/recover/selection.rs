@@ -23,7 +23,7 @@ pub(super) struct SelectionContext<'a> {
 impl SelectionContext<'_> {
     /// How a whole chain is held in its fit.
     pub(super) fn setup(&self, ch: &Chain) -> Setup {
-        super::whole_chain_setup(ch, self.estimate_bias)
+        Setup::whole_chain(ch, self.estimate_bias)
     }
 
     /// Passes of local edits ([`propose_edits`]): those that pay on their own settled
