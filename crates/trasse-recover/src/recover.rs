@@ -374,7 +374,7 @@ fn fit_model(prep: &Prepared, opts: &RecoverOptions, estimate_bias: bool, dr_pri
             );
         }
     }
-    let inv_sigma: Vec<f64> = c.w.iter().map(|w| w.sqrt()).collect();
+    let inv_sigma = inv_sigmas(c);
     let pts = Points { e: &c.e, n: &c.n, inv_sigma: &inv_sigma };
     let idx: Vec<usize> = (0..c.e.len()).collect();
     // Station scale: the chain's lengths are those of the fitted curve.
@@ -424,28 +424,30 @@ fn fit_model(prep: &Prepared, opts: &RecoverOptions, estimate_bias: bool, dr_pri
             fit(&mut chain, &pts, &idx, &mut feet, &setup, opts.max_iterations);
         }
     }
-    settle_model(prep, opts, chain, feet, estimate_bias, dr_prior)
+    settle_model((&pts, &idx), opts, chain, feet, estimate_bias, dr_prior)
 }
 
-/// The final fit of a selected model (after flattening the radii beyond any design),
-/// with what BIC needs of it.
+/// `1/σ` of each cleaned point (the square root of its weight), 1/m.
+fn inv_sigmas(c: &Cleaned) -> Vec<f64> {
+    c.w.iter().map(|w| w.sqrt()).collect()
+}
+
+/// The final fit of a selected model (after flattening the radii beyond any design)
+/// to the points `idx` of `pts`, with what BIC needs of it.
 fn settle_model(
-    prep: &Prepared,
+    (pts, idx): (&Points, &[usize]),
     opts: &RecoverOptions,
     mut chain: Chain,
     mut feet: Vec<f64>,
     estimate_bias: bool,
     dr_prior: bool,
 ) -> Fitted {
-    let inv_sigma: Vec<f64> = prep.c.w.iter().map(|w| w.sqrt()).collect();
-    let pts = Points { e: &prep.c.e, n: &prep.c.n, inv_sigma: &inv_sigma };
-    let idx: Vec<usize> = (0..prep.c.e.len()).collect();
     flatten(&mut chain, if dr_prior { DR_TANGENT_KAPPA } else { MAX_DESIGN_KAPPA });
     let setup = Setup::whole_chain(&chain, estimate_bias);
-    let out = fit(&mut chain, &pts, &idx, &mut feet, &setup, opts.max_iterations);
+    let out = fit(&mut chain, pts, idx, &mut feet, &setup, opts.max_iterations);
     let params =
         parameter_count(&chain) + 3 + usize::from(setup.free_bias) + usize::from(setup.free_start_kappa);
-    let noise = noise_model(&chain, &out.eval, &pts, &feet, &idx, &setup);
+    let noise = noise_model(&chain, &out.eval, pts, &feet, idx, &setup);
     let inflation = noise.0.inflation;
     Fitted { chain, feet, out, setup, params, inflation, blocks: 1 }
 }
@@ -775,13 +777,20 @@ fn noise_model(
     for v in &r {
         den += v * v;
     }
-    let rho = if den > 0.0 { (num / den).clamp(0.0, 0.98) } else { 0.0 };
-    let inflation = (1.0 + rho) / (1.0 - rho);
+    let (_, inflation) = ar1_inflation(num, den);
     let n_eff = (n / inflation).max(2.0);
     // Below a millimetre, differences are the fit's convergence, not the data.
     let mean_w = pts.inv_sigma.iter().map(|w| w * w).sum::<f64>() / pts.inv_sigma.len().max(1) as f64;
     let var_eff = (var0 * inflation).max(1e-6 * mean_w);
     (Noise { var_eff, ln_n: n_eff.ln(), inflation, line_below_kappa: 0.0 }, var0.sqrt())
+}
+
+/// Lag-1 autocorrelation `ρ = Σ rⱼ·rⱼ₋₁ / Σ r²` of residuals (from those two sums,
+/// within `[0, 0.98]`) and the variance inflation `(1+ρ)/(1−ρ)` of an AR(1) series:
+/// how many times fewer independent residuals there are than residuals.
+fn ar1_inflation(lag1_sum: f64, square_sum: f64) -> (f64, f64) {
+    let rho = if square_sum > 0.0 { (lag1_sum / square_sum).clamp(0.0, 0.98) } else { 0.0 };
+    (rho, (1.0 + rho) / (1.0 - rho))
 }
 
 /// Weighted signed lateral residuals at the current feet (drive order).

@@ -12,11 +12,11 @@
 //! pinned to one core (`taskset -c 0`): 300 k points 4.4 s whole, 2.8–3.1 s in blocks;
 //! 1 M points 25–28 s whole, 8.7–9.4 s in blocks, as close to the design (0.031 m).
 
-use super::{bin, cell_sigmas, fit_with_fallback, settle_model, Fitted, Observed, Prepared};
+use super::{bin, cell_sigmas, fit_with_fallback, inv_sigmas, settle_model, Fitted, Observed, Prepared};
 use crate::arclength::Cleaned;
 use crate::chain::{Chain, Piece};
 use crate::curvature::CurveSeries;
-use crate::fit::{retrack, tracker, Tracker};
+use crate::fit::{retrack, tracker, Points, Tracker};
 use crate::RecoverOptions;
 use rayon::prelude::*;
 use trasse_core::ElementKind;
@@ -113,7 +113,10 @@ pub(super) fn fit_in_blocks(prep: &Prepared, opts: &RecoverOptions) -> Option<Fi
         retrack(&mut chain, &tr, &identity);
     }
     let feet = joined_feet(prep, &blocks, &chain, &from);
-    Some(Fitted { blocks: count, ..settle_model(prep, opts, chain, feet, false, false) })
+    let inv_sigma = inv_sigmas(&prep.c);
+    let pts = Points { e: &prep.c.e, n: &prep.c.n, inv_sigma: &inv_sigma };
+    let idx: Vec<usize> = (0..n).collect();
+    Some(Fitted { blocks: count, ..settle_model((&pts, &idx), opts, chain, feet, false, false) })
 }
 
 /// The points `a..b` of a prepared track as a track of their own, stations from its
@@ -224,9 +227,10 @@ fn joined_feet(prep: &Prepared, blocks: &[Block], chain: &Chain, from: &[(usize,
     let mut ends = vec![f64::INFINITY; blocks.len()];
     for (k, &(j, i)) in from.iter().enumerate() {
         if k == 0 || from[k - 1].0 != j {
-            shift[j] = stations[k] - blocks[j].fitted.chain.stations()[i];
+            let own = blocks[j].fitted.chain.pieces[..i].iter().map(|p| p.length_m).sum::<f64>();
+            shift[j] = stations[k] - own;
             if j > 0 {
-                ends[j - 1] = blocks[j].station0_m + blocks[j].fitted.chain.stations()[i];
+                ends[j - 1] = blocks[j].station0_m + own;
             }
         }
     }

@@ -2,7 +2,10 @@
 //! windows and confirmed by the global BIC, with cycle detection, and the
 //! re-segmentation of pieces left far above the noise.
 
-use super::{bias_of, evidence, noise_model, signed_residuals, Observed, DR_TANGENT_KAPPA, MAX_DESIGN_KAPPA};
+use super::{
+    ar1_inflation, bias_of, evidence, noise_model, signed_residuals, Observed, DR_TANGENT_KAPPA,
+    MAX_DESIGN_KAPPA,
+};
 use crate::chain::{Chain, State};
 use crate::fit::{evaluate, fit, fit_unless_hopeless, retrack, tracker, FitOutcome, Points, Setup, Tracker};
 use crate::resegment::{misfits, split_piece, CellSegmentation};
@@ -259,16 +262,18 @@ impl SelectionContext<'_> {
         let sta = chain.stations();
         let piece = |f: f64| sta.partition_point(|&v| v <= f).saturating_sub(1);
         let (mut num, mut den) = (0.0, 0.0);
+        let mut k_before = feet.first().map(|&f| piece(f));
         for j in 1..r.len() {
             let k = piece(feet[j]);
-            if k != piece(feet[j - 1]) || bad.get(k).copied().unwrap_or(false) {
+            let same_piece = k_before == Some(k);
+            k_before = Some(k);
+            if !same_piece || bad.get(k).copied().unwrap_or(false) {
                 continue;
             }
             num += r[j] * r[j - 1];
             den += r[j] * r[j];
         }
-        let rho = if den > 0.0 { (num / den).clamp(0.0, 0.98) } else { 0.0 };
-        let inflation = (1.0 + rho) / (1.0 - rho);
+        let (rho, inflation) = ar1_inflation(num, den);
         crate::debug::log(|| format!("cut noise: ρ {rho:.3} on fitting pieces, inflation {inflation:.2}"));
         let n_eff = (out.eval.residuals as f64 / inflation).max(2.0);
         (white * inflation, n_eff.ln())
