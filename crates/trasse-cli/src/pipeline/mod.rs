@@ -2,6 +2,10 @@
 //! and export ([`export_drive`]), through the stage crates' public APIs only.
 //! `trasse convert` runs both for one drive; `trasse batch` runs them for many in
 //! parallel and writes the GeoPackage itself, one drive at a time.
+//!
+//! Within one drive the steps that do not need each other's results run side by side
+//! (rayon, so inside `batch` they share its pool): the checksums with the import, the
+//! SBET comparison with recovery, and the formats with each other.
 
 pub mod inputs;
 pub mod summary;
@@ -103,7 +107,8 @@ pub type StageResult<T> = Result<T, Box<StageError>>;
 /// Wall time of each stage, s.
 #[derive(Debug, Clone, Copy, Default, PartialEq, serde::Serialize)]
 pub struct Timings {
-    /// Hashing the inputs.
+    /// Hashing the inputs (alongside the import in `convert`, so the stage times may
+    /// add up to more than the whole).
     pub checksums_s: f64,
     /// Import.
     pub import_s: f64,
@@ -172,9 +177,8 @@ fn choose_source(
 /// settings and the directory's name (two copies of a drive without a manifest id
 /// become two drives named after their directories).
 pub fn checksums(dir: &Path, settings: &Settings) -> StageResult<(Vec<SourceFile>, String)> {
-    let fail =
-        |source| Box::new(StageError { drive: dir.display().to_string(), stage: Stage::Checksums, source });
-    let files = inputs::source_files(dir, settings.van.as_deref()).map_err(fail)?;
+    let files =
+        inputs::source_files(dir, settings.van.as_deref()).map_err(stage_error(dir, Stage::Checksums))?;
     let mut keyed = settings.to_map();
     let name = dir.canonicalize().ok().and_then(|d| d.file_name().map(|n| n.to_string_lossy().into_owned()));
     keyed.insert("drive_dir".into(), name.unwrap_or_default());
@@ -182,15 +186,33 @@ pub fn checksums(dir: &Path, settings: &Settings) -> StageResult<(Vec<SourceFile
     Ok((files, digest))
 }
 
-/// Import, georeferencing and recovery of the drive in `dir`; `progress` is called as
-/// each stage starts.
-pub fn process_drive(dir: &Path, settings: &Settings, progress: &dyn Fn(Stage)) -> StageResult<Processed> {
-    progress(Stage::Checksums);
+/// Wraps an error of `stage` for the drive in `dir`.
+fn stage_error(dir: &Path, stage: Stage) -> impl Fn(trasse_core::Error) -> Box<StageError> + '_ {
+    move |source| Box::new(StageError { drive: dir.display().to_string(), stage, source })
+}
+
+/// A stage's result and its wall time, s.
+fn timed<T>(f: impl FnOnce() -> T) -> (T, f64) {
     let t0 = Instant::now();
-    let hashed = checksums(dir, settings)?;
-    let checksums_s = t0.elapsed().as_secs_f64();
-    let mut p = process_hashed_drive(dir, settings, hashed, progress)?;
+    let out = f();
+    (out, t0.elapsed().as_secs_f64())
+}
+
+/// Import, georeferencing and recovery of the drive in `dir`; `progress` is called as
+/// each stage starts. The checksums are computed alongside the import.
+pub fn process_drive(
+    dir: &Path,
+    settings: &Settings,
+    progress: &(dyn Fn(Stage) + Sync),
+) -> StageResult<Processed> {
+    progress(Stage::Checksums);
+    let ((hashed, checksums_s), (imported, import_s)) =
+        rayon::join(|| timed(|| checksums(dir, settings)), || timed(|| import(dir, settings, progress)));
+    // A drive that cannot be listed or read fails on its checksums, as in `batch`.
+    let hashed = hashed?;
+    let mut p = process_imported_drive(dir, settings, hashed, imported?, progress)?;
     p.timings.checksums_s = checksums_s;
+    p.timings.import_s = import_s;
     Ok(p)
 }
 
@@ -199,22 +221,27 @@ pub fn process_drive(dir: &Path, settings: &Settings, progress: &dyn Fn(Stage)) 
 pub fn process_hashed_drive(
     dir: &Path,
     settings: &Settings,
-    (source_files, digest): (Vec<SourceFile>, String),
-    progress: &dyn Fn(Stage),
+    hashed: (Vec<SourceFile>, String),
+    progress: &(dyn Fn(Stage) + Sync),
 ) -> StageResult<Processed> {
-    let drive = dir.display().to_string();
-    let fail = |stage| {
-        let drive = drive.clone();
-        move |source| Box::new(StageError { drive, stage, source })
-    };
-    let mut timings = Timings::default();
+    let (imported, import_s) = timed(|| import(dir, settings, progress));
+    let mut p = process_imported_drive(dir, settings, hashed, imported?, progress)?;
+    p.timings.import_s = import_s;
+    Ok(p)
+}
 
+/// The import stage: the drive's logs, with the van profile override applied.
+fn import(
+    dir: &Path,
+    settings: &Settings,
+    progress: &(dyn Fn(Stage) + Sync),
+) -> StageResult<trasse_import::ImportedDrive> {
+    let fail = stage_error(dir, Stage::Import);
     progress(Stage::Import);
-    let t0 = Instant::now();
-    let mut imported = trasse_import::import_drive(dir, &ImportOptions { lenient: settings.lenient })
-        .map_err(fail(Stage::Import))?;
+    let mut imported =
+        trasse_import::import_drive(dir, &ImportOptions { lenient: settings.lenient }).map_err(&fail)?;
     if let Some(v) = &settings.van {
-        let van = trasse_import::manifest::read_van(v).map_err(fail(Stage::Import))?;
+        let van = trasse_import::manifest::read_van(v).map_err(&fail)?;
         // The importer applied the drive's IMU signs; undo them and apply the override's (±1 each).
         let gyro = f64::from(imported.van.imu.gyro_sign * van.imu.gyro_sign);
         let accel = f64::from(imported.van.imu.accel_sign * van.imu.accel_sign);
@@ -224,31 +251,45 @@ pub fn process_hashed_drive(
         }
         imported.van = van;
     }
-    timings.import_s = t0.elapsed().as_secs_f64();
+    Ok(imported)
+}
+
+/// Georeferencing and recovery of an imported drive; the SBET comparison runs alongside
+/// recovery.
+fn process_imported_drive(
+    dir: &Path,
+    settings: &Settings,
+    (source_files, digest): (Vec<SourceFile>, String),
+    imported: trasse_import::ImportedDrive,
+    progress: &(dyn Fn(Stage) + Sync),
+) -> StageResult<Processed> {
+    let mut timings = Timings::default();
     let streams = &imported.streams;
     let drive_id = streams.drive_id.clone();
 
     progress(Stage::Georef);
-    let t0 = Instant::now();
     let options = GeorefOptions {
         source: choose_source(streams, settings.source),
         crs: settings.crs.clone().or_else(|| imported.crs.clone()),
         ..GeorefOptions::default()
     };
-    let geo = georeference(streams, &imported.van, &options).map_err(fail(Stage::Georef))?;
-    timings.georef_s = t0.elapsed().as_secs_f64();
+    let (geo, georef_s) = timed(|| georeference(streams, &imported.van, &options));
+    timings.georef_s = georef_s;
+    let geo = geo.map_err(stage_error(dir, Stage::Georef))?;
 
     progress(Stage::Recover);
-    let t0 = Instant::now();
     let ropts = RecoverOptions {
         name: drive_id.clone(),
         design_speed_kmh: settings.design_speed_kmh,
         ..RecoverOptions::default()
     };
-    let rec = recover(&geo.trajectory, &ropts).map_err(fail(Stage::Recover))?;
-    timings.recover_s = t0.elapsed().as_secs_f64();
-
-    let accuracy = summary::accuracy_vs_reference(&geo.trajectory, streams).map_err(fail(Stage::Georef))?;
+    let ((rec, recover_s), accuracy) = rayon::join(
+        || timed(|| recover(&geo.trajectory, &ropts)),
+        || summary::accuracy_vs_reference(&geo.trajectory, streams),
+    );
+    timings.recover_s = recover_s;
+    let rec = rec.map_err(stage_error(dir, Stage::Recover))?;
+    let accuracy = accuracy.map_err(stage_error(dir, Stage::Georef))?;
     let mut settings_map = settings.to_map();
     settings_map.insert(INPUT_DIGEST_KEY.into(), digest.clone());
     settings_map.insert("trajectory_source".into(), geo.report.source.as_str().into());
@@ -304,25 +345,29 @@ pub fn check_formats(registry: &Registry, formats: &[String]) -> Result<(), Stri
     Ok(())
 }
 
-/// Writes `formats` of the drive into `out_dir` (each file atomically); `progress` is
-/// called with each format before it is written. Formats must have passed [`check_formats`].
+/// Writes `formats` of the drive into `out_dir`, side by side (each file atomically);
+/// `progress` is called with each format as it starts. Formats must have passed
+/// [`check_formats`]. On failure the error is the first failed format's, in the order given.
 pub fn export_drive(
     p: &Processed,
     registry: &Registry,
     formats: &[String],
     out_dir: &Path,
-    progress: &dyn Fn(&str),
+    progress: &(dyn Fn(&str) + Sync),
 ) -> StageResult<Vec<Written>> {
+    use rayon::prelude::*;
     let input = p.input();
-    let mut out = Vec::with_capacity(formats.len());
-    for f in formats {
-        progress(f);
-        let exporter = registry.exporter(f).expect("formats checked before");
-        let path = out_dir.join(format!("{}.{}", p.drive_id, exporter.extension()));
-        let fail = |source| Box::new(StageError { drive: p.drive_id.clone(), stage: Stage::Export, source });
-        exporter.export(&input, &path).map_err(fail)?;
-        let bytes = std::fs::metadata(&path).map(|m| m.len()).unwrap_or(0);
-        out.push(Written { format: f.clone(), path, bytes });
-    }
-    Ok(out)
+    let fail = |source| Box::new(StageError { drive: p.drive_id.clone(), stage: Stage::Export, source });
+    let written: Vec<StageResult<Written>> = formats
+        .par_iter()
+        .map(|f| {
+            progress(f);
+            let exporter = registry.exporter(f).expect("formats checked before");
+            let path = out_dir.join(format!("{}.{}", p.drive_id, exporter.extension()));
+            exporter.export(&input, &path).map_err(fail)?;
+            let bytes = std::fs::metadata(&path).map(|m| m.len()).unwrap_or(0);
+            Ok(Written { format: f.clone(), path, bytes })
+        })
+        .collect();
+    written.into_iter().collect()
 }
