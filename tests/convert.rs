@@ -129,3 +129,37 @@ fn bad_input_exits_2_and_writes_nothing() {
     assert_eq!(van.status.code(), Some(2));
     assert!(!out_dir.exists() || std::fs::read_dir(&out_dir).unwrap().next().is_none(), "nothing written");
 }
+
+#[test]
+fn an_output_that_cannot_be_written_fails_alone() {
+    let tmp = tempfile::tempdir().unwrap();
+    let drive = tmp.path().join("d");
+    let out_dir = tmp.path().join("o");
+    simulate(&drive, 2);
+    // A directory where the LandXML file should go: that format cannot be written.
+    std::fs::create_dir_all(out_dir.join("sim-short-seed2.xml")).unwrap();
+    let out = trasse(&["convert", drive.to_str().unwrap(), "--out", out_dir.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(1), "an I/O failure, not bad input");
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("export failed") && err.contains("sim-short-seed2.xml: "), "{err}");
+    // The reason once, though the I/O error is both in the message and its source.
+    let after = err.rsplit(".xml: ").next().unwrap().trim();
+    let reason = after.split(": ").next().unwrap();
+    assert_eq!(err.matches(reason).count(), 1, "{err}");
+    // The other formats are written whole, and nothing else is left behind.
+    let mut names: Vec<String> = std::fs::read_dir(&out_dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    let expected: Vec<String> = ["adas.csv", "gdf.csv", "gpkg", "report.html", "xml"]
+        .iter()
+        .map(|e| format!("sim-short-seed2.{e}"))
+        .collect();
+    assert_eq!(names, expected);
+    let db = rusqlite::Connection::open(out_dir.join("sim-short-seed2.gpkg")).unwrap();
+    let elements: i64 = db.query_row("SELECT count(*) FROM alignment_elements", [], |r| r.get(0)).unwrap();
+    assert!(elements >= 3, "{elements} elements");
+    let report = std::fs::read_to_string(out_dir.join("sim-short-seed2.report.html")).unwrap();
+    assert!(report.trim_end().ends_with("</html>"));
+}

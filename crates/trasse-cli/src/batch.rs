@@ -175,17 +175,6 @@ struct Db {
     ids: HashMap<String, PathBuf>,
 }
 
-fn message(e: &(dyn std::error::Error + 'static)) -> String {
-    let mut s = e.to_string();
-    let mut cause = e.source();
-    while let Some(c) = cause {
-        s.push_str(": ");
-        s.push_str(&c.to_string());
-        cause = c.source();
-    }
-    s
-}
-
 /// Converts one drive (or skips it); errors are returned as text for the summary.
 fn one_drive(
     dir: &Path,
@@ -195,7 +184,7 @@ fn one_drive(
     db: &Mutex<Db>,
 ) -> Result<DriveResult, (Option<String>, String)> {
     let start = Instant::now();
-    let hashed = pipeline::checksums(dir, &o.settings).map_err(|e| (None, message(&e)))?;
+    let hashed = pipeline::checksums(dir, &o.settings).map_err(|e| (None, crate::error_text(&e)))?;
     let digest = hashed.1.clone();
     if let Some(id) = done.get(&digest).filter(|_| !o.force) {
         let all_there = o
@@ -220,7 +209,7 @@ fn one_drive(
         }
     }
     let p = pipeline::process_hashed_drive(dir, &o.settings, hashed, &|_: Stage| {})
-        .map_err(|e| (None, message(&e)))?;
+        .map_err(|e| (None, crate::error_text(&e)))?;
     let id = Some(p.drive_id.clone());
     if let Some(other) = db.lock().unwrap_or_else(|p| p.into_inner()).ids.get(&p.drive_id) {
         let why = format!(
@@ -231,9 +220,9 @@ fn one_drive(
         return Err((id, why));
     }
     let mut outputs = pipeline::export_drive(&p, registry, &o.formats, &o.out_dir, &|_| {})
-        .map_err(|e| (id.clone(), message(&e)))?;
+        .map_err(|e| (id.clone(), crate::error_text(&e)))?;
     // The rows are built in parallel; only writing them is serialised.
-    let rows = trasse_export_gpkg::prepare(&p.input()).map_err(|e| (id.clone(), message(&e)))?;
+    let rows = trasse_export_gpkg::prepare(&p.input()).map_err(|e| (id.clone(), crate::error_text(&e)))?;
     let waited = Instant::now();
     let (db_wait_s, db_write_s) = {
         let mut g = db.lock().unwrap_or_else(|p| p.into_inner());
@@ -243,7 +232,7 @@ fn one_drive(
             return Err((id, why));
         }
         let write = Instant::now();
-        rows.write(&o.db).map_err(|e| (id.clone(), message(&e)))?;
+        rows.write(&o.db).map_err(|e| (id.clone(), crate::error_text(&e)))?;
         g.ids.insert(p.drive_id.clone(), dir.to_path_buf());
         (wait_s, write.elapsed().as_secs_f64())
     };

@@ -68,7 +68,7 @@ fn main() -> ExitCode {
     match result {
         Ok(()) => ExitCode::from(EXIT_OK),
         Err(err) => {
-            eprintln!("error: {err:#}");
+            eprintln!("error: {}", trasse_cli::error_text(err.as_ref()));
             ExitCode::from(exit_code_for(&err))
         }
     }
