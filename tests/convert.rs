@@ -163,3 +163,22 @@ fn an_output_that_cannot_be_written_fails_alone() {
     let report = std::fs::read_to_string(out_dir.join("sim-short-seed2.report.html")).unwrap();
     assert!(report.trim_end().ends_with("</html>"));
 }
+
+#[test]
+fn a_folder_of_drives_is_pointed_at_its_drives() {
+    let tmp = tempfile::tempdir().unwrap();
+    let day = tmp.path().join("day");
+    let out_dir = tmp.path().join("o");
+    simulate(&day.join("route").join("a"), 1);
+    let one = trasse(&["convert", day.to_str().unwrap(), "--out", out_dir.to_str().unwrap()]);
+    assert_eq!(one.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&one.stderr);
+    let drive = day.join("route").join("a");
+    assert!(err.contains(&format!("the drive is {}", drive.display())), "{err}");
+    simulate(&day.join("b"), 2);
+    let two = trasse(&["convert", day.to_str().unwrap(), "--out", out_dir.to_str().unwrap()]);
+    assert_eq!(two.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&two.stderr);
+    assert!(err.contains("2 drives below it") && err.contains("trasse batch"), "{err}");
+    assert!(!out_dir.exists(), "nothing written");
+}

@@ -117,10 +117,15 @@ pub fn is_drive(dir: &Path) -> bool {
 /// The drive directories under `root` (itself included), sorted; a drive's
 /// subdirectories, dot-directories and `skip` (the output directory) are not searched.
 pub fn find_drives(root: &Path, skip: &Path) -> std::io::Result<Vec<PathBuf>> {
+    find_drives_within(root, skip, usize::MAX)
+}
+
+/// [`find_drives`] down to `max_depth` directories below `root` (0: `root` only).
+pub fn find_drives_within(root: &Path, skip: &Path, max_depth: usize) -> std::io::Result<Vec<PathBuf>> {
     let skip = skip.canonicalize().ok();
     let mut out = Vec::new();
-    let mut stack = vec![root.to_path_buf()];
-    while let Some(dir) = stack.pop() {
+    let mut stack = vec![(root.to_path_buf(), 0)];
+    while let Some((dir, depth)) = stack.pop() {
         if skip.is_some() && dir.canonicalize().ok() == skip {
             continue;
         }
@@ -128,10 +133,13 @@ pub fn find_drives(root: &Path, skip: &Path) -> std::io::Result<Vec<PathBuf>> {
             out.push(dir);
             continue;
         }
+        if depth == max_depth {
+            continue;
+        }
         for entry in std::fs::read_dir(&dir)? {
             let entry = entry?;
             if entry.file_type()?.is_dir() && !entry.file_name().to_string_lossy().starts_with('.') {
-                stack.push(entry.path());
+                stack.push((entry.path(), depth + 1));
             }
         }
     }

@@ -138,6 +138,9 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
     if !args.drive.is_dir() {
         return Err(BadInput(format!("{}: not a drive directory", args.drive.display())).into());
     }
+    if let Some(hint) = drives_below(&args.drive, &args.out) {
+        return Err(BadInput(hint).into());
+    }
     let settings = args.settings.to_settings()?;
     let registry = trasse_cli::registry::build();
     pipeline::check_formats(&registry, &args.format).map_err(BadInput)?;
@@ -177,6 +180,24 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
         }
     }
     Ok(())
+}
+
+/// When `dir` is no drive but holds drives a few levels down (a comma2k19 route, a
+/// day's folder of drives), the error that says which and how to convert them.
+fn drives_below(dir: &Path, out: &Path) -> Option<String> {
+    if trasse_cli::batch::is_drive(dir) {
+        return None;
+    }
+    let found = trasse_cli::batch::find_drives_within(dir, out, 3).ok()?;
+    let first = found.first()?;
+    let (dir, first, out) = (dir.display(), first.display(), out.display());
+    Some(match found.len() {
+        1 => format!("{dir}: not a drive itself; the drive is {first}: `trasse convert {first} --out {out}`"),
+        n => format!(
+            "{dir}: not a drive itself, but it holds {n} drives below it ({first}, …): convert one of \
+             those, or all of them with `trasse batch {dir} --out {out}`"
+        ),
+    })
 }
 
 /// The last path component, for progress prefixes.
