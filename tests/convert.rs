@@ -182,3 +182,36 @@ fn a_folder_of_drives_is_pointed_at_its_drives() {
     assert!(err.contains("2 drives below it") && err.contains("trasse batch"), "{err}");
     assert!(!out_dir.exists(), "nothing written");
 }
+
+#[test]
+fn warnings_go_to_stderr_and_the_summary_unless_quiet() {
+    let tmp = tempfile::tempdir().unwrap();
+    let drive = tmp.path().join("d");
+    let out_dir = tmp.path().join("o");
+    simulate(&drive, 4);
+    let (d, o) = (drive.to_str().unwrap(), out_dir.to_str().unwrap());
+    let args = ["convert", d, "--out", o, "--format", "landxml", "--crs", "EPSG:3857", "--json"];
+    let out = trasse(&args);
+    assert_eq!(out.status.code(), Some(0), "{}", String::from_utf8_lossy(&out.stderr));
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    let summary: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let warnings: Vec<&str> =
+        summary["warnings"].as_array().unwrap().iter().map(|w| w.as_str().unwrap()).collect();
+    assert_eq!(warnings.len(), 1, "{warnings:?}");
+    assert!(warnings[0].starts_with("georef: EPSG:3857 scales ground distances by 1.5"), "{warnings:?}");
+    assert_eq!(stderr.trim_end(), format!("warning: {}", warnings[0]));
+    let quiet = trasse(&[&args[..], &["--quiet"]].concat());
+    assert_eq!(quiet.status.code(), Some(0));
+    assert!(quiet.stderr.is_empty(), "{}", String::from_utf8_lossy(&quiet.stderr));
+
+    // A line a lenient import skipped is a warning too.
+    let abs = drive.join("AUTO1.DAT");
+    let mut text = std::fs::read_to_string(&abs).unwrap();
+    let at = text.match_indices('\n').nth(99).unwrap().0 + 1;
+    text.insert_str(at, "garbage here\n");
+    std::fs::write(&abs, text).unwrap();
+    let lenient = trasse(&["convert", d, "--out", o, "--format", "landxml", "--lenient"]);
+    assert_eq!(lenient.status.code(), Some(0), "{}", String::from_utf8_lossy(&lenient.stderr));
+    let stderr = String::from_utf8_lossy(&lenient.stderr);
+    assert_eq!(stderr.trim_end(), "warning: import: AUTO1.DAT: skipped lines: 1 malformed");
+}

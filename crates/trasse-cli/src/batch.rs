@@ -68,6 +68,9 @@ pub struct DriveResult {
     /// Files written.
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub outputs: Vec<Written>,
+    /// What the user should know about a converted drive (as `convert` shows them).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub warnings: Vec<String>,
     /// Wall time of this drive, s.
     pub seconds: f64,
     /// Of that, waiting for the database lock (another worker writing its drive), s.
@@ -210,6 +213,7 @@ fn one_drive(
                 input_sha256: Some(digest),
                 elements: None,
                 outputs: vec![],
+                warnings: vec![],
                 seconds: start.elapsed().as_secs_f64(),
                 db_wait_s: None,
                 db_write_s: None,
@@ -254,6 +258,7 @@ fn one_drive(
         input_sha256: Some(p.input_sha256.clone()),
         elements: Some(p.alignment.elements.len()),
         outputs,
+        warnings: p.warnings.clone(),
         seconds: start.elapsed().as_secs_f64(),
         db_wait_s: Some(db_wait_s),
         db_write_s: Some(db_write_s),
@@ -322,6 +327,7 @@ fn failed(dir: &Path, drive_id: Option<String>, error: String, start: Instant) -
         input_sha256: None,
         elements: None,
         outputs: vec![],
+        warnings: vec![],
         seconds: start.elapsed().as_secs_f64(),
         db_wait_s: None,
         db_write_s: None,

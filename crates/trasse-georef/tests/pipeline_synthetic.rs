@@ -201,3 +201,17 @@ fn an_imu_shorter_than_the_drive_hands_the_heading_to_the_wheels() {
     let (_, _, _, taz) = truth(T_END);
     assert!(trasse_core::angle::wrap_pi(last.heading_rad - taz).abs() < 1.5f64.to_radians());
 }
+
+#[test]
+fn a_crs_that_stretches_the_ground_is_named_in_a_warning() {
+    let (s, van, _) = drive();
+    let scaled = |crs: &str| {
+        let g =
+            georeference(&s, &van, &GeorefOptions { crs: Some(crs.into()), ..Default::default() }).unwrap();
+        g.report.warnings.into_iter().find(|w| w.contains("scales ground distances"))
+    };
+    assert_eq!(scaled("EPSG:25832"), None, "UTM within its zone: k ≈ 0.9996");
+    // Web Mercator at the drive's latitude (about 49° N): k = 1/cos φ ≈ 1.52.
+    let w = scaled("EPSG:3857").expect("a warning for Web Mercator");
+    assert!(w.starts_with("EPSG:3857 scales ground distances by 1.5") && w.contains("% longer"), "{w}");
+}

@@ -127,6 +127,7 @@ pub fn drive_summary(p: &Processed, written: &[Written], total_s: f64) -> serde_
         "trajectory_epochs": p.trajectory.epochs.len(),
         "trajectory_source": p.meta.settings.get("trajectory_source"),
         "accuracy": p.meta.accuracy,
+        "warnings": p.warnings,
         "outputs": written,
         "timings": p.timings,
         "total_s": total_s,
@@ -161,6 +162,11 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
     p.timings.export_s = export_start.elapsed().as_secs_f64();
     bar.finish_and_clear();
     let total_s = start.elapsed().as_secs_f64();
+    if !args.quiet {
+        for w in &p.warnings {
+            eprintln!("warning: {w}");
+        }
+    }
     if args.json {
         println!("{}", serde_json::to_string_pretty(&drive_summary(&p, &written, total_s))?);
     } else if !args.quiet {

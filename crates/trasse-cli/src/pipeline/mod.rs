@@ -137,6 +137,9 @@ pub struct Processed {
     pub input_sha256: String,
     /// RMS of the orthogonal position residuals of the recovery, m.
     pub residual_rms_m: f64,
+    /// What the user should know about the result ([`summary::warnings`]); also among
+    /// the metadata's notes.
+    pub warnings: Vec<String>,
     /// Stage times.
     pub timings: Timings,
 }
@@ -313,6 +316,7 @@ fn process_imported_drive(
         meta,
         input_sha256: digest,
         residual_rms_m: rec.residual_rms_m,
+        warnings: summary::warnings(&imported.diagnostics, &geo.report),
         timings,
     })
 }

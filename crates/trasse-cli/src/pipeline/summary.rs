@@ -16,10 +16,10 @@ fn opt(v: Option<f64>, decimals: usize) -> String {
     v.map_or("-".into(), |x| format!("{x:.decimals$}"))
 }
 
-/// One row per stream the drive has: file, records, GPS time span, rate, gaps, bad lines.
-pub fn sensor_summary(d: &DriveDiagnostics) -> SummaryTable {
+/// The drive's streams by name.
+fn named_streams(d: &DriveDiagnostics) -> [(&'static str, &StreamDiagnostics); 7] {
     let s = &d.streams;
-    let streams: [(&str, &StreamDiagnostics); 7] = [
+    [
         ("abs", &s.abs),
         ("abs_time", &s.abs_time),
         ("imu", &s.imu),
@@ -27,7 +27,18 @@ pub fn sensor_summary(d: &DriveDiagnostics) -> SummaryTable {
         ("pos_events", &s.pos_events),
         ("reference", &s.reference),
         ("gnss", &s.gnss),
-    ];
+    ]
+}
+
+/// The file name of a stream's log ("" when it has none).
+fn file_name(st: &StreamDiagnostics) -> String {
+    let file = st.file.as_deref().unwrap_or("");
+    std::path::Path::new(file).file_name().map_or(file.into(), |n| n.to_string_lossy().into_owned())
+}
+
+/// One row per stream the drive has: file, records, GPS time span, rate, gaps, bad lines.
+pub fn sensor_summary(d: &DriveDiagnostics) -> SummaryTable {
+    let streams = named_streams(d);
     let columns = [
         "stream",
         "file",
@@ -43,10 +54,7 @@ pub fn sensor_summary(d: &DriveDiagnostics) -> SummaryTable {
         .iter()
         .filter(|(_, st)| st.file.is_some())
         .map(|(name, st)| {
-            let file = st.file.as_deref().unwrap_or("");
-            let file = std::path::Path::new(file)
-                .file_name()
-                .map_or(file.into(), |n| n.to_string_lossy().into_owned());
+            let file = file_name(st);
             vec![
                 name.to_string(),
                 file,
@@ -65,7 +73,7 @@ pub fn sensor_summary(d: &DriveDiagnostics) -> SummaryTable {
 
 /// Notes for the report: import and georeferencing warnings and their key figures.
 pub fn notes(d: &DriveDiagnostics, g: &GeorefReport) -> Vec<String> {
-    let mut out: Vec<String> = d.warnings.iter().map(|w| format!("import: {w}")).collect();
+    let mut out = warnings(d, g);
     if let Some(st) = &d.streams.abs.stationary {
         out.push(format!(
             "abs: {} stationary periods, {:.1} s in total (gyro bias estimated in each)",
@@ -96,6 +104,25 @@ pub fn notes(d: &DriveDiagnostics, g: &GeorefReport) -> Vec<String> {
     }
     if !g.gaps.is_empty() {
         out.push(format!("georef: {} ABS gaps bridged by the accelerometer", g.gaps.len()));
+    }
+    out
+}
+
+/// The import's and georeferencing's warnings, and the lines a lenient import skipped:
+/// what `convert` shows on stderr and in its JSON summary.
+pub fn warnings(d: &DriveDiagnostics, g: &GeorefReport) -> Vec<String> {
+    let mut out: Vec<String> = d.warnings.iter().map(|w| format!("import: {w}")).collect();
+    for (_, st) in named_streams(d).iter().filter(|(_, st)| st.file.is_some()) {
+        let skipped = [
+            (st.bad_lines, "malformed"),
+            (st.duplicate_times, "with a repeated time"),
+            (st.backward_times, "with a time going backwards"),
+        ];
+        let said: Vec<String> =
+            skipped.iter().filter(|(n, _)| *n > 0).map(|(n, what)| format!("{n} {what}")).collect();
+        if !said.is_empty() {
+            out.push(format!("import: {}: skipped lines: {}", file_name(st), said.join(", ")));
+        }
     }
     out.extend(g.warnings.iter().map(|w| format!("georef: {w}")));
     out

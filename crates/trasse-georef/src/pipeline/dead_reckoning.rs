@@ -143,14 +143,18 @@ pub fn dead_reckoning_data(
             let bias = gyro_bias_from_stationary(&streams.imu, &stationary, 100);
             let mut dpsi = gyro_heading_increments(&epochs, imu, &bias, &pitch);
             // Outside the IMU's span the wheels (eq. 3.8) are the only heading source.
+            // That matters only while the wheels turn: a logger started before the IMU
+            // at a standstill loses nothing.
             let mut uncovered_s = 0.0;
             for i in (0..n - 1).filter(|&i| !imu.covered[i]) {
                 dpsi[i] = wheel_dpsi[i];
-                uncovered_s += epochs[i + 1] - epochs[i];
+                if rear[i] > 0.0 {
+                    uncovered_s += epochs[i + 1] - epochs[i];
+                }
             }
             if uncovered_s >= 0.5 {
                 warnings.push(format!(
-                    "{uncovered_s:.1} s of ABS records lie outside the IMU's time span: heading from the rear wheels there"
+                    "{uncovered_s:.1} s of driving lie outside the IMU's time span: heading from the rear wheels there"
                 ));
             }
             (dpsi, bias)

@@ -132,8 +132,47 @@ pub fn choose_crs(streams: &DriveStreams, crs: Option<&str>, backend: CrsBackend
     Ok(None)
 }
 
-/// Georeferences a drive.
+/// Largest departure of the grid scale factor from 1 that passes without a warning:
+/// transverse-Mercator zones and national grids stay within 0.1 % where they are meant
+/// to be used, Web Mercator is 30–60 % off at road-survey latitudes.
+const SCALE_WARNING: f64 = 0.01;
+
+/// Georeferences a drive. The report warns when the output CRS scales ground
+/// distances by more than 1 % at the drive ([`SCALE_WARNING`]).
 pub fn georeference(
+    streams: &DriveStreams,
+    van: &VanProfile,
+    options: &GeorefOptions,
+) -> Result<Georeferenced> {
+    let mut g = georeference_unchecked(streams, van, options)?;
+    if let Some(w) = grid_scale_warning(&g.trajectory, options.crs_backend)? {
+        g.report.warnings.push(w);
+    }
+    Ok(g)
+}
+
+/// The warning for a trajectory whose CRS distorts lengths at its first epoch by more
+/// than [`SCALE_WARNING`]: its lengths and radii are grid values (as they must be), but
+/// not what the road measures on the ground.
+fn grid_scale_warning(t: &Trajectory, backend: CrsBackend) -> Result<Option<String>> {
+    let (Some(name), Some(first)) = (&t.crs, t.epochs.first()) else {
+        return Ok(None);
+    };
+    let crs = Crs::parse_with(name, backend)?;
+    let (lat_deg, lon_deg) = crs.to_geographic(first.easting_m, first.northing_m)?;
+    let k = crs.grid_factors(lat_deg, lon_deg)?.scale_factor;
+    if (k - 1.0).abs() <= SCALE_WARNING {
+        return Ok(None);
+    }
+    let (percent, how) = (100.0 * (k - 1.0).abs(), if k > 1.0 { "longer" } else { "shorter" });
+    Ok(Some(format!(
+        "{name} scales ground distances by {k:.3} at the drive: lengths and radii in it are {percent:.1} % \
+         {how} than on the ground (the drive's UTM zone or a national grid keeps this below 0.1 %)"
+    )))
+}
+
+/// [`georeference`] without the CRS check.
+fn georeference_unchecked(
     streams: &DriveStreams,
     van: &VanProfile,
     options: &GeorefOptions,
