@@ -117,6 +117,13 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
             .map(|(b, s)| format!(", heading bias {b:.3e} ± {s:.1e} 1/m"))
             .unwrap_or_default()
     );
+    if input.crs.is_none() {
+        eprintln!(
+            "warning: no --crs: the outputs name no coordinate system (LandXML without \
+             CoordinateSystem, GeoPackage layers in an undefined cartesian SRS); give the grid of \
+             the easting/northing columns, e.g. --crs EPSG:25832"
+        );
+    }
     for p in written {
         println!("{}", p.display());
     }

@@ -1,0 +1,43 @@
+//! `trasse recover` end to end: a simulated drive georeferenced to a trajectory CSV,
+//! then recovered with and without the CSV's CRS.
+
+use std::path::Path;
+use std::process::Command;
+
+fn trasse(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_trasse")).args(args).output().expect("trasse runs")
+}
+
+#[test]
+fn recover_writes_the_alignment_and_warns_without_a_crs() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = |name: &str| dir.path().join(name).display().to_string();
+    let track = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/tracks/short.toml");
+    let sim = trasse(&["simulate", "--track", track.to_str().unwrap(), "--out", &path("d"), "--seed", "6"]);
+    assert!(sim.status.success(), "{}", String::from_utf8_lossy(&sim.stderr));
+    let geo = trasse(&["georef", &path("d"), "--out", &path("t.csv")]);
+    assert!(geo.status.success(), "{}", String::from_utf8_lossy(&geo.stderr));
+
+    let with = trasse(&["recover", &path("t.csv"), "--out", &path("a"), "--crs", "EPSG:25832"]);
+    let stderr = String::from_utf8_lossy(&with.stderr);
+    assert!(with.status.success(), "{stderr}");
+    assert!(!stderr.contains("warning"), "{stderr}");
+    let listed: Vec<&str> = std::str::from_utf8(&with.stdout).unwrap().lines().collect();
+    assert_eq!(listed, [path("a/t.alignment.json"), path("a/t.xml")]);
+    let xml = std::fs::read_to_string(path("a/t.xml")).unwrap();
+    assert!(xml.contains("<CoordinateSystem") && xml.contains("epsgCode=\"25832\""), "{xml}");
+    // The short track is 1500 m: line, clothoid, arc, clothoid, line and more.
+    let back = trasse_export_landxml::read_file(path("a/t.xml")).unwrap();
+    assert!((back[0].length_m() - 1500.0).abs() < 15.0, "{}", back[0].length_m());
+    assert!(back[0].elements.len() >= 5, "{} elements", back[0].elements.len());
+
+    let without = trasse(&["recover", &path("t.csv"), "--out", &path("b")]);
+    assert!(without.status.success());
+    let stderr = String::from_utf8_lossy(&without.stderr);
+    assert!(stderr.contains("warning: no --crs"), "{stderr}");
+    assert!(!std::fs::read_to_string(path("b/t.xml")).unwrap().contains("<CoordinateSystem"));
+
+    let bad = trasse(&["recover", &path("t.csv"), "--out", &path("c"), "--crs", "EPSG:999999"]);
+    assert_eq!(bad.status.code(), Some(2), "{}", String::from_utf8_lossy(&bad.stderr));
+    assert!(!Path::new(&path("c")).exists(), "nothing written on bad input");
+}
