@@ -81,6 +81,7 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
     if !args.root.is_dir() {
         return Err(BadInput(format!("{}: not a directory", args.root.display())).into());
     }
+    super::check_out_dir(&args.out)?;
     if args.jobs == Some(0) {
         return Err(BadInput("--jobs must be at least 1".into()).into());
     }

@@ -32,6 +32,7 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
     if !args.drive.is_dir() {
         return Err(BadInput(format!("{}: not a drive directory", args.drive.display())).into());
     }
+    super::check_out_file("--out", &args.out)?;
     let drive = import_drive(&args.drive, &ImportOptions { lenient: args.lenient })?;
     let van = match &args.van {
         Some(p) => trasse_import::manifest::read_van(p)?,

@@ -139,6 +139,7 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
     if !args.drive.is_dir() {
         return Err(BadInput(format!("{}: not a drive directory", args.drive.display())).into());
     }
+    super::check_out_dir(&args.out)?;
     if let Some(hint) = drives_below(&args.drive, &args.out) {
         return Err(BadInput(hint).into());
     }

@@ -53,6 +53,7 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
     if !args.trajectory.is_file() {
         return Err(BadInput(format!("{}: no such file", args.trajectory.display())).into());
     }
+    super::check_out_dir(&args.out)?;
     let smoothing = smoothing(&args.smoothing)?;
     let heading_bias = match args.heading_bias.as_str() {
         "auto" => HeadingBias::Auto,
