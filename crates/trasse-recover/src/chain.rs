@@ -257,6 +257,12 @@ const GL5_W: [f64; 5] = [
     0.478_628_670_499_366,
     0.236_926_885_056_189,
 ];
+/// Most Gauss–Legendre panels of one step: exact to rounding for steps turning up to
+/// ~50 rad (eight full turns; a road element turns less than one). Only a trial state no
+/// road has turns more — a clothoid wound up to κ ~ 100 1/m by a wild step, evaluated
+/// hundreds of metres along — and integrating that exactly cost one panel per 0.2 rad:
+/// minutes per fit on a crawling drive, for a step that is rejected anyway.
+const MAX_PANELS: usize = 256;
 /// Longest step integrated by Simpson's rule, m (the point spacing of a survey).
 const SIMPSON_MAX_M: f64 = 12.0;
 /// 3-point rule for short steps.
@@ -364,10 +370,11 @@ impl Moments {
         self.advance_exact(to, turn);
     }
 
-    /// Gauss–Legendre panels with exact sines and cosines (long or strongly turning steps).
+    /// Gauss–Legendre panels with exact sines and cosines (long or strongly turning
+    /// steps), at most [`MAX_PANELS`].
     fn advance_exact(&mut self, to: f64, turn: f64) {
         let (a, b) = (self.w, to);
-        let panels = 1 + (turn / 0.2) as usize + ((b - a).abs() / 200.0) as usize;
+        let panels = (1 + (turn / 0.2) as usize + ((b - a).abs() / 200.0) as usize).min(MAX_PANELS);
         let h = (b - a) / panels as f64;
         for p in 0..panels {
             let mid = a + (p as f64 + 0.5) * h;

@@ -294,6 +294,10 @@ fn evaluate_within(
         }
         let mut lower = Lower::default();
         for &j in &order[counts[k]..counts[k + 1]] {
+            // Every term is a square: once over the limit, the rest cannot bring it back.
+            if cost + st.cost > limit {
+                return Eval { cost: f64::INFINITY, residuals, stages };
+            }
             let i = idx[j];
             let (pe, pn, w) = (pts.e[i], pts.n[i], pts.inv_sigma[i]);
             let anchor_end = setup.anchor_last && j + 1 == m;
