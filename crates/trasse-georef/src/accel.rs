@@ -42,6 +42,13 @@ pub struct AccelTuning {
     /// taken to stand still (zero-velocity update). `None` never assumes a standstill;
     /// a crawl below the threshold keeps its speed, so it is not mistaken for a stop.
     pub still_below_mps: Option<f64>,
+    /// An ABS gap longer than this, s, is a stop: the van stands in it except within
+    /// [`GAP_EDGE_S`] of a side where the wheels turn (zero-velocity updates). Without
+    /// pulses the speed is known only to lie in `[0, threshold]`, and over minutes the
+    /// accelerometer's bias walk lifts it to the threshold: a van parked for 45 minutes
+    /// at the end of a drive rolled on for a kilometre. A crawl below 1.3 km/h lasting
+    /// longer than this is what it gives up. `None`: gaps of any length are bridged.
+    pub stop_after_s: Option<f64>,
 }
 
 impl AccelTuning {
@@ -58,6 +65,7 @@ impl AccelTuning {
             threshold_speed_mps,
             gap_bias_sigma_mps2: G_MPS2 * 0.2f64.to_radians(),
             still_below_mps: None,
+            stop_after_s: None,
         }
     }
 
@@ -77,6 +85,7 @@ impl AccelTuning {
             threshold_speed_mps,
             gap_bias_sigma_mps2: G_MPS2 * 0.2f64.to_radians(),
             still_below_mps: Some(0.05),
+            stop_after_s: Some(60.0),
         }
     }
 }
@@ -141,6 +150,11 @@ pub struct AccelInputs<'a> {
     pub pitch_rad: &'a [f64],
 }
 
+/// Time at each side of a long gap ([`AccelTuning::stop_after_s`]) left to the
+/// accelerometer, s: braking from the threshold speed to a stop, or starting off, takes
+/// under a second at 0.5 m/s².
+pub const GAP_EDGE_S: f64 = 5.0;
+
 /// Passes of bound enforcement (each adds pseudo-measurements where the last broke a bound).
 const MAX_PASSES: usize = 8;
 /// A bound counts as broken beyond this margin, m/s.
@@ -152,6 +166,12 @@ pub fn abs_accel_filter(inp: &AccelInputs, tuning: &AccelTuning) -> AccelFilterO
     let n = inp.epochs_s.len();
     let mut targets: Vec<Option<f64>> = vec![None; n];
     let mut still: Vec<bool> = vec![false; n];
+    if let Some(stop_after_s) = tuning.stop_after_s {
+        for k in long_gap_stops(inp, stop_after_s) {
+            targets[k] = Some(0.0);
+            still[k] = true;
+        }
+    }
     let mut buffers = Buffers::default();
     let mut pass = one_pass(inp, tuning, &targets, &mut buffers);
     for _ in 1..MAX_PASSES {
@@ -182,6 +202,34 @@ pub fn abs_accel_filter(inp: &AccelInputs, tuning: &AccelTuning) -> AccelFilterO
         pass = one_pass(inp, tuning, &targets, &mut buffers);
     }
     report(inp, pass, &targets, &still)
+}
+
+/// The epochs at which the van stands in the gaps longer than `stop_after_s`: all but
+/// those within [`GAP_EDGE_S`] of a side where pulses resume (a gap that runs to the
+/// start or end of the log has no such side there: the log starts or ends at a stop).
+fn long_gap_stops(inp: &AccelInputs, stop_after_s: f64) -> Vec<usize> {
+    let (t, live) = (inp.epochs_s, inp.abs_live);
+    let n = t.len();
+    let mut out = Vec::new();
+    let mut i = 0;
+    while i + 1 < n {
+        if live[i] {
+            i += 1;
+            continue;
+        }
+        // Intervals i..j have no pulses: epochs i..=j bound the gap.
+        let mut j = i;
+        while j + 1 < n && !live[j] {
+            j += 1;
+        }
+        if t[j] - t[i] > stop_after_s {
+            let from = if i == 0 { t[0] } else { t[i] + GAP_EDGE_S };
+            let to = if j == n - 1 { t[j] } else { t[j] - GAP_EDGE_S };
+            out.extend((i + 1..j).filter(|&k| t[k] >= from && t[k] <= to));
+        }
+        i = j;
+    }
+    out
 }
 
 fn report(inp: &AccelInputs, pass: Pass, targets: &[Option<f64>], still: &[bool]) -> AccelFilterOutput {

@@ -128,3 +128,87 @@ fn thesis_tuning_runs_and_follows_the_wheels() {
     assert!(err.abs() < 0.1, "{err}");
     assert!((out.speed_mps[k] - true_v(150.0)).abs() < 0.1);
 }
+
+/// Wheels, accelerometer and epochs of a drive at 5 m/s that brakes at 0.8 m/s² at
+/// t = 60 s and stands from 66.25 s until `resume_s` (then starts off at 0.8 m/s²
+/// back to 5 m/s), logged until `seconds`; the accelerometer's bias drifts by
+/// 1e-6 m/s² per second, as a MEMS bias walks over an hour.
+fn stop_and_stand(seconds: f64, resume_s: f64) -> (Sim, impl Fn(f64) -> f64) {
+    let v = move |t: f64| {
+        if t < 60.0 {
+            5.0
+        } else if t < resume_s {
+            (5.0 - 0.8 * (t - 60.0)).max(0.0)
+        } else {
+            (0.8 * (t - resume_s)).min(5.0)
+        }
+    };
+    let a = move |t: f64| {
+        let dt = 1e-3;
+        (v(t + dt) - v(t - dt)) / (2.0 * dt)
+    };
+    let imu_t: Vec<f64> = (0..=(seconds * 100.0) as usize).map(|i| i as f64 * 0.01).collect();
+    let imu_a: Vec<f64> = imu_t.iter().map(|&t| a(t) + 0.02 + 1e-6 * t).collect();
+    let epochs: Vec<f64> = (0..=(seconds * 10.0) as usize).map(|i| i as f64 * 0.1).collect();
+    let cum = integral_at(&imu_t, &imu_a, &epochs);
+    let fx = cum.windows(2).map(|w| w[1] - w[0]).collect();
+    let (mut counted, mut pulses_prev, mut abs_d, mut live) = (0.0, 0.0, Vec::new(), Vec::new());
+    for w in epochs.windows(2) {
+        let sub = 50;
+        for j in 0..sub {
+            let t = w[0] + (j as f64 + 0.5) * (w[1] - w[0]) / sub as f64;
+            if v(t) > 0.367 {
+                counted += v(t) * (w[1] - w[0]) / sub as f64;
+            }
+        }
+        let pulses = (counted / SF).floor();
+        abs_d.push((pulses - pulses_prev) * SF);
+        live.push(pulses > pulses_prev);
+        pulses_prev = pulses;
+    }
+    let d = move |t: f64| {
+        let n = (t * 100.0) as usize;
+        (0..n).map(|i| v((i as f64 + 0.5) * 0.01) * 0.01).sum::<f64>()
+    };
+    (Sim { epochs, abs_d, live, fx }, d)
+}
+
+fn filter(sim: &Sim, tuning: &AccelTuning) -> AccelFilterOutput {
+    let pitch = vec![0.0; sim.epochs.len()];
+    let inp = AccelInputs {
+        epochs_s: &sim.epochs,
+        abs_distance_m: &sim.abs_d,
+        abs_live: &sim.live,
+        fx_dv_mps: &sim.fx,
+        pitch_rad: &pitch,
+    };
+    abs_accel_filter(&inp, tuning)
+}
+
+#[test]
+fn a_van_parked_at_the_end_of_the_log_stands_still() {
+    // 45 minutes parked with the logger running, the bias walking away meanwhile.
+    let (sim, true_d) = stop_and_stand(2800.0, f64::INFINITY);
+    let out = filter(&sim, &AccelTuning::from_specs(0.367));
+    let last = out.distance_m.len() - 1;
+    let err = out.distance_m[last] - true_d(2800.0);
+    assert!(err.abs() < 0.3, "parked van moved {err} m");
+    assert!(out.speed_mps[last / 2].abs() < 0.01, "{}", out.speed_mps[last / 2]);
+    let parked = out.gaps.last().unwrap();
+    assert!(parked.still_s > 2700.0, "{parked:?}");
+    // Bridging the whole gap instead rolls the van on at the threshold speed.
+    let bridged = filter(&sim, &AccelTuning { stop_after_s: None, ..AccelTuning::from_specs(0.367) });
+    assert!(bridged.distance_m[last] - true_d(2800.0) > 100.0, "{}", bridged.distance_m[last]);
+}
+
+#[test]
+fn a_long_stop_inside_the_drive_keeps_the_distance() {
+    // Two minutes at a level crossing, then on: the distance after the stop is the truth's.
+    let (sim, true_d) = stop_and_stand(300.0, 186.25);
+    let out = filter(&sim, &AccelTuning::from_specs(0.367));
+    let k = sim.epochs.len() - 1;
+    let err = out.distance_m[k] - true_d(300.0);
+    assert!(err.abs() < 0.3, "{err} m after the stop");
+    let stop = out.gaps.iter().find(|g| g.start_s > 60.0 && g.end_s < 200.0).expect("the stop's gap");
+    assert!(stop.still_s > 100.0 && stop.bridged_distance_m < 0.5, "{stop:?}");
+}
