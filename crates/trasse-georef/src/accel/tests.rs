@@ -212,3 +212,27 @@ fn a_long_stop_inside_the_drive_keeps_the_distance() {
     let stop = out.gaps.iter().find(|g| g.start_s > 60.0 && g.end_s < 200.0).expect("the stop's gap");
     assert!(stop.still_s > 100.0 && stop.bridged_distance_m < 0.5, "{stop:?}");
 }
+
+#[test]
+fn long_gaps_are_stops_but_for_their_edges_towards_driving() {
+    // 10 Hz: parked for the first 100 s, a 30 s crawl at 200 s, parked from 400 s on.
+    let epochs: Vec<f64> = (0..=5000).map(|i| i as f64 * 0.1).collect();
+    let live: Vec<bool> =
+        epochs[..5000].iter().map(|&t| !(t < 100.0 || (200.0..230.0).contains(&t) || t >= 400.0)).collect();
+    let (zeros, pitch) = (vec![0.0; 5000], vec![0.0; 5001]);
+    let inp = AccelInputs {
+        epochs_s: &epochs,
+        abs_distance_m: &zeros,
+        abs_live: &live,
+        fx_dv_mps: &zeros,
+        pitch_rad: &pitch,
+    };
+    let stops: Vec<f64> = long_gap_stops(&inp, 60.0).iter().map(|&k| epochs[k]).collect();
+    let within = |a: f64, b: f64| stops.iter().filter(|&&t| t >= a - 1e-9 && t <= b + 1e-9).count();
+    // The log starts parked: no edge at its start, 5 s before the wheels turn.
+    assert_eq!(within(0.0, 95.0), 950, "epochs 0.1 … 95 s (epoch 0 bounds the gap)");
+    assert_eq!(within(95.05, 399.95), 0, "nothing near driving, nothing in the 30 s crawl");
+    // Parked to the end of the log: from 5 s after the wheels stop to the last epoch but one.
+    assert_eq!(within(400.0, 500.0), 950, "epochs 405 … 499.9 s");
+    assert_eq!(stops.len(), 1900);
+}
