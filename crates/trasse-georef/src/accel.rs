@@ -8,7 +8,8 @@
 //! the ABS speeds on both sides, a gap-local bias absorbs the pitch error there, and
 //! the physical bounds of a gap (speed in `[0, threshold]`, standstill when the speed
 //! is nil) enter as pseudo-measurements in repeated passes wherever the previous
-//! smoothed solution broke them.
+//! smoothed solution broke them. A gap longer than a minute is taken as a stop from the
+//! start ([`AccelTuning::stop_after_s`]): no bound holds the speed at zero there.
 
 use crate::heading::G_MPS2;
 mod pass;
