@@ -138,7 +138,7 @@ pub fn choose_crs(streams: &DriveStreams, crs: Option<&str>, backend: CrsBackend
 const SCALE_WARNING: f64 = 0.01;
 
 /// Georeferences a drive. The report warns when the output CRS scales ground
-/// distances by more than 1 % at the drive ([`SCALE_WARNING`]).
+/// distances by more than 1 % at the drive.
 pub fn georeference(
     streams: &DriveStreams,
     van: &VanProfile,
