@@ -12,6 +12,16 @@ fn short_track() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/tracks/short.toml")
 }
 
+/// The names of the files in `dir`, sorted.
+fn names_in(dir: &Path) -> Vec<String> {
+    let mut names: Vec<String> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    names
+}
+
 /// Simulates the short track (the whole drive, binary IMU) into `dir`.
 fn simulate(dir: &Path, seed: u64) {
     let out = trasse(&[
@@ -41,11 +51,7 @@ fn converts_a_simulated_drive_to_every_output() {
     let summary: serde_json::Value = serde_json::from_slice(&out.stdout).expect("JSON summary on stdout");
     let id = summary["drive_id"].as_str().unwrap();
     assert_eq!(id, "sim-short-seed3");
-    let mut names: Vec<String> = std::fs::read_dir(&out_dir)
-        .unwrap()
-        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-        .collect();
-    names.sort();
+    let names = names_in(&out_dir);
     let expected: Vec<String> =
         ["adas.csv", "gdf.csv", "gpkg", "report.html", "xml"].iter().map(|e| format!("{id}.{e}")).collect();
     assert_eq!(names, expected, "exactly the five outputs, no temporary files");
@@ -94,11 +100,7 @@ fn format_subset_and_quiet() {
     ]);
     assert_eq!(out.status.code(), Some(0), "{}", String::from_utf8_lossy(&out.stderr));
     assert!(out.stdout.is_empty() && out.stderr.is_empty());
-    let mut names: Vec<String> = std::fs::read_dir(&out_dir)
-        .unwrap()
-        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-        .collect();
-    names.sort();
+    let names = names_in(&out_dir);
     assert_eq!(names, ["sim-short-seed1.report.html", "sim-short-seed1.xml"]);
 }
 
@@ -147,11 +149,7 @@ fn an_output_that_cannot_be_written_fails_alone() {
     let reason = after.split(": ").next().unwrap();
     assert_eq!(err.matches(reason).count(), 1, "{err}");
     // The other formats are written whole, and nothing else is left behind.
-    let mut names: Vec<String> = std::fs::read_dir(&out_dir)
-        .unwrap()
-        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-        .collect();
-    names.sort();
+    let names = names_in(&out_dir);
     let expected: Vec<String> = ["adas.csv", "gdf.csv", "gpkg", "report.html", "xml"]
         .iter()
         .map(|e| format!("sim-short-seed2.{e}"))

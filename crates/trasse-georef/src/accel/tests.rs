@@ -36,18 +36,20 @@ fn simulate(seconds: f64, threshold: f64, accel_noise: f64, seed: u64) -> Sim {
     let epochs: Vec<f64> = (0..=(seconds * 10.0) as usize).map(|i| i as f64 * 0.1).collect();
     let cum = integral_at(&imu_t, &imu_a, &epochs);
     let fx = cum.windows(2).map(|w| w[1] - w[0]).collect();
-    // Wheels count only above the threshold: integrate the counted distance finely.
-    let mut counted = 0.0;
-    let mut pulses_prev = 0.0;
-    let mut abs_d = Vec::new();
-    let mut live = Vec::new();
+    let (abs_d, live) = wheels(&epochs, true_v, threshold);
+    Sim { epochs, abs_d, live, fx }
+}
+
+/// ABS distance per interval and whether it counted pulses, for the speed `v`: the
+/// wheels count only above the threshold, so the counted distance is integrated finely.
+fn wheels(epochs: &[f64], v: impl Fn(f64) -> f64, threshold: f64) -> (Vec<f64>, Vec<bool>) {
+    let (mut counted, mut pulses_prev, mut abs_d, mut live) = (0.0, 0.0, Vec::new(), Vec::new());
     for w in epochs.windows(2) {
         let sub = 50;
         for j in 0..sub {
             let t = w[0] + (j as f64 + 0.5) * (w[1] - w[0]) / sub as f64;
-            let v = true_v(t);
-            if v > threshold {
-                counted += v * (w[1] - w[0]) / sub as f64;
+            if v(t) > threshold {
+                counted += v(t) * (w[1] - w[0]) / sub as f64;
             }
         }
         let pulses = (counted / SF).floor();
@@ -55,12 +57,11 @@ fn simulate(seconds: f64, threshold: f64, accel_noise: f64, seed: u64) -> Sim {
         live.push(pulses > pulses_prev);
         pulses_prev = pulses;
     }
-    Sim { epochs, abs_d, live, fx }
+    (abs_d, live)
 }
 
-#[test]
-fn thesis_simulation_recovers_bias_scale_and_bridges_gaps() {
-    let sim = simulate(600.0, 0.367, 0.025, 7);
+/// The filter over a simulated drive, pitch nil.
+fn filter(sim: &Sim, tuning: &AccelTuning) -> AccelFilterOutput {
     let pitch = vec![0.0; sim.epochs.len()];
     let inp = AccelInputs {
         epochs_s: &sim.epochs,
@@ -69,8 +70,14 @@ fn thesis_simulation_recovers_bias_scale_and_bridges_gaps() {
         fx_dv_mps: &sim.fx,
         pitch_rad: &pitch,
     };
+    abs_accel_filter(&inp, tuning)
+}
+
+#[test]
+fn thesis_simulation_recovers_bias_scale_and_bridges_gaps() {
+    let sim = simulate(600.0, 0.367, 0.025, 7);
     let tuning = AccelTuning { still_below_mps: None, ..AccelTuning::from_specs(0.367) };
-    let out = abs_accel_filter(&inp, &tuning);
+    let out = filter(&sim, &tuning);
     let n = sim.epochs.len();
     let b = out.bias_mps2[n / 2];
     let s = out.scale_error[n / 2];
@@ -114,15 +121,7 @@ fn thesis_simulation_recovers_bias_scale_and_bridges_gaps() {
 #[test]
 fn thesis_tuning_runs_and_follows_the_wheels() {
     let sim = simulate(300.0, 0.367, 0.025, 9);
-    let pitch = vec![0.0; sim.epochs.len()];
-    let inp = AccelInputs {
-        epochs_s: &sim.epochs,
-        abs_distance_m: &sim.abs_d,
-        abs_live: &sim.live,
-        fx_dv_mps: &sim.fx,
-        pitch_rad: &pitch,
-    };
-    let out = abs_accel_filter(&inp, &AccelTuning::thesis(0.367));
+    let out = filter(&sim, &AccelTuning::thesis(0.367));
     let k = 1500; // t = 150 s, far from the gaps
     let err = out.distance_m[k] - out.distance_m[1000] - (true_d(150.0) - true_d(100.0));
     assert!(err.abs() < 0.1, "{err}");
@@ -152,37 +151,12 @@ fn stop_and_stand(seconds: f64, resume_s: f64) -> (Sim, impl Fn(f64) -> f64) {
     let epochs: Vec<f64> = (0..=(seconds * 10.0) as usize).map(|i| i as f64 * 0.1).collect();
     let cum = integral_at(&imu_t, &imu_a, &epochs);
     let fx = cum.windows(2).map(|w| w[1] - w[0]).collect();
-    let (mut counted, mut pulses_prev, mut abs_d, mut live) = (0.0, 0.0, Vec::new(), Vec::new());
-    for w in epochs.windows(2) {
-        let sub = 50;
-        for j in 0..sub {
-            let t = w[0] + (j as f64 + 0.5) * (w[1] - w[0]) / sub as f64;
-            if v(t) > 0.367 {
-                counted += v(t) * (w[1] - w[0]) / sub as f64;
-            }
-        }
-        let pulses = (counted / SF).floor();
-        abs_d.push((pulses - pulses_prev) * SF);
-        live.push(pulses > pulses_prev);
-        pulses_prev = pulses;
-    }
+    let (abs_d, live) = wheels(&epochs, v, 0.367);
     let d = move |t: f64| {
         let n = (t * 100.0) as usize;
         (0..n).map(|i| v((i as f64 + 0.5) * 0.01) * 0.01).sum::<f64>()
     };
     (Sim { epochs, abs_d, live, fx }, d)
-}
-
-fn filter(sim: &Sim, tuning: &AccelTuning) -> AccelFilterOutput {
-    let pitch = vec![0.0; sim.epochs.len()];
-    let inp = AccelInputs {
-        epochs_s: &sim.epochs,
-        abs_distance_m: &sim.abs_d,
-        abs_live: &sim.live,
-        fx_dv_mps: &sim.fx,
-        pitch_rad: &pitch,
-    };
-    abs_accel_filter(&inp, tuning)
 }
 
 #[test]
