@@ -215,3 +215,41 @@ fn a_crs_that_stretches_the_ground_is_named_in_a_warning() {
     let w = scaled("EPSG:3857").expect("a warning for Web Mercator");
     assert!(w.starts_with("EPSG:3857 scales ground distances by 1.5") && w.contains("% longer"), "{w}");
 }
+
+#[test]
+fn a_gyro_turning_against_the_wheels_is_named_in_a_warning() {
+    let (mut s, van, _) = drive();
+    let opts = GeorefOptions { crs: Some("EPSG:25832".into()), ..Default::default() };
+    let named = |s: &DriveStreams| {
+        let g = georeference(s, &van, &opts).unwrap();
+        let gain = g.report.heading_check.wheel_gain;
+        (gain, g.report.warnings.into_iter().find(|w| w.contains("gyro_sign")))
+    };
+    let (gain, warning) = named(&s);
+    assert!((gain - 1.0).abs() < 0.05 && warning.is_none(), "gain {gain}, {warning:?}");
+    // A van profile with the wrong gyro_sign: the IMU's yaw rate comes out negated.
+    for r in &mut s.imu {
+        r.rate_deg_s[2] = -r.rate_deg_s[2];
+    }
+    let (gain, warning) = named(&s);
+    assert!((gain + 1.0).abs() < 0.05, "gain {gain}");
+    assert!(warning.is_some_and(|w| w.starts_with("the gyro turns against the rear wheels")));
+}
+
+#[test]
+fn gnss_the_dead_reckoning_rejects_is_named_in_a_warning() {
+    let (mut s, van, _) = drive();
+    let opts = GeorefOptions { crs: Some("EPSG:25832".into()), ..Default::default() };
+    let rejecting = |s: &DriveStreams| {
+        let g = georeference(s, &van, &opts).unwrap();
+        g.report.warnings.into_iter().find(|w| w.contains("failed the innovation gate"))
+    };
+    assert_eq!(rejecting(&s), None);
+    // From half-way on the receiver reports positions 60 m north of the van.
+    let half = s.gnss.len() / 2;
+    for f in &mut s.gnss[half..] {
+        f.lat_deg += 60.0 / 111_200.0;
+    }
+    let w = rejecting(&s).expect("a warning");
+    assert!(w.contains(" GNSS fixes (") && w.contains("check the van profile"), "{w}");
+}

@@ -63,6 +63,16 @@ pub struct HeadingCheck {
     pub rms_difference_deg: f64,
     /// Largest absolute difference, deg.
     pub max_difference_deg: f64,
+    /// Wheels' window turn per gyro window turn, fitted by least squares together with
+    /// a turn proportional to the distance (`w ≈ gain·g + rate·m`): about 1 when both
+    /// measure the same turns, about −1 when the gyro's sign is wrong (`NaN`: too few
+    /// windows).
+    pub wheel_gain: f64,
+    /// The distance-proportional part, deg per km: what a left/right difference of the
+    /// rear wheels' scale factors turns them (0.1 % ≈ 33°/km with a 1.72 m track).
+    pub wheel_turn_per_km_deg: f64,
+    /// RMS of the gyro's window turns, deg: how much turning the gain rests on.
+    pub rms_gyro_turn_deg: f64,
 }
 
 /// Wheels, accelerometer and gyro on the common epochs: the inputs of dead reckoning.
@@ -209,7 +219,7 @@ fn wheel_speed(epochs: &[f64], d: &[f64]) -> Vec<f64> {
 /// Gyro vs rear-wheel heading changes over 10 s windows with the van moving.
 pub fn heading_check(dr: &DeadReckoningData) -> HeadingCheck {
     let n = dr.dpsi_rad.len();
-    let mut diffs = Vec::new();
+    let mut turns = Vec::new();
     let mut i = 0;
     while i < n {
         let t0 = dr.epochs_s[i];
@@ -222,16 +232,30 @@ pub fn heading_check(dr: &DeadReckoningData) -> HeadingCheck {
             j += 1;
         }
         if moved > 20.0 {
-            diffs.push((g - w).to_degrees());
+            turns.push((g.to_degrees(), w.to_degrees(), moved));
         }
         i = j.max(i + 1);
     }
-    if diffs.is_empty() {
+    if turns.is_empty() {
         return HeadingCheck::default();
     }
+    let count = turns.len() as f64;
+    let sum = |f: &dyn Fn(f64, f64, f64) -> f64| turns.iter().map(|&(g, w, m)| f(g, w, m)).sum::<f64>();
+    // Normal equations of w ≈ gain·g + rate·m.
+    let (gg, gm, mm) = (sum(&|g, _, _| g * g), sum(&|g, _, m| g * m), sum(&|_, _, m| m * m));
+    let (gw, mw) = (sum(&|g, w, _| g * w), sum(&|_, w, m| m * w));
+    let det = gg * mm - gm * gm;
+    let (gain, rate) = if turns.len() >= 3 && det > 1e-12 * gg * mm {
+        ((gw * mm - gm * mw) / det, (gg * mw - gm * gw) / det)
+    } else {
+        (f64::NAN, f64::NAN)
+    };
     HeadingCheck {
-        windows: diffs.len(),
-        rms_difference_deg: (diffs.iter().map(|d| d * d).sum::<f64>() / diffs.len() as f64).sqrt(),
-        max_difference_deg: diffs.iter().fold(0.0f64, |m, d| m.max(d.abs())),
+        windows: turns.len(),
+        rms_difference_deg: (sum(&|g, w, _| (g - w).powi(2)) / count).sqrt(),
+        max_difference_deg: turns.iter().fold(0.0f64, |acc, (g, w, _)| acc.max((g - w).abs())),
+        wheel_gain: gain,
+        wheel_turn_per_km_deg: rate * 1000.0,
+        rms_gyro_turn_deg: (gg / count).sqrt(),
     }
 }

@@ -137,8 +137,17 @@ pub fn choose_crs(streams: &DriveStreams, crs: Option<&str>, backend: CrsBackend
 /// to be used, Web Mercator is 30–60 % off at road-survey latitudes.
 const SCALE_WARNING: f64 = 0.01;
 
+/// Turning the gyro must show over the 10 s windows, RMS in degrees, before the sign
+/// of the wheels' gain on it is trusted (straight drives show noise only).
+const TURNING_FOR_GAIN_DEG: f64 = 5.0;
+
+/// Share of GNSS fixes the fusion may reject before it warns: drives whose dead
+/// reckoning agrees with GNSS reject none, one with a flipped gyro sign rejected 63 %.
+const REJECTED_FIXES_WARNING: f64 = 0.1;
+
 /// Georeferences a drive. The report warns when the output CRS scales ground
-/// distances by more than 1 % at the drive.
+/// distances by more than 1 % at the drive, and when the sensors disagree: the gyro
+/// with the wheels, or the dead reckoning with GNSS.
 pub fn georeference(
     streams: &DriveStreams,
     van: &VanProfile,
@@ -147,6 +156,30 @@ pub fn georeference(
     let mut g = georeference_unchecked(streams, van, options)?;
     if let Some(w) = grid_scale_warning(&g.trajectory, options.crs_backend)? {
         g.report.warnings.push(w);
+    }
+    let r = &mut g.report;
+    let h = r.heading_check;
+    // The RMS difference alone does not tell: uncalibrated rear wheels turn by tens of
+    // degrees per km on their own. The sign of the gain does: 0.99–1.01 on the simulated
+    // drives, −0.99 on the example drive with its gyro sign flipped.
+    if h.rms_gyro_turn_deg > TURNING_FOR_GAIN_DEG && h.wheel_gain < 0.0 {
+        r.warnings.push(format!(
+            "the gyro turns against the rear wheels (gain {:.2} over {} windows of 10 s): the van \
+             profile's gyro_sign is probably wrong",
+            h.wheel_gain, h.windows
+        ));
+    }
+    if let Some(f) = &r.fusion {
+        let offered = f.fixes_used + f.fixes_rejected;
+        if offered > 0 && f.fixes_rejected as f64 > REJECTED_FIXES_WARNING * offered as f64 {
+            r.warnings.push(format!(
+                "{} of {offered} GNSS fixes ({:.0} %) failed the innovation gate: the dead reckoning \
+                 disagrees with GNSS and the trajectory may be wrong (check the van profile, or \
+                 compare with --source gnss)",
+                f.fixes_rejected,
+                100.0 * f.fixes_rejected as f64 / offered as f64
+            ));
+        }
     }
     Ok(g)
 }
