@@ -173,6 +173,15 @@ fn a_folder_of_drives_is_pointed_at_its_drives() {
     let err = String::from_utf8_lossy(&one.stderr);
     let drive = day.join("route").join("a");
     assert!(err.contains(&format!("the drive is {}", drive.display())), "{err}");
+    // The other commands that read a drive say the same, with their own command line.
+    let t = tmp.path().join("t.csv");
+    for args in [vec!["inspect"], vec!["georef", "--out", t.to_str().unwrap()]] {
+        let o = trasse(&[&args[..1], &[day.to_str().unwrap()], &args[1..]].concat());
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{err}");
+        assert!(err.contains(&format!("`trasse {} {}", args[0], drive.display())), "{err}");
+    }
+    assert!(!t.exists());
     simulate(&day.join("b"), 2);
     let two = trasse(&["convert", day.to_str().unwrap(), "--out", out_dir.to_str().unwrap()]);
     assert_eq!(two.status.code(), Some(2));
@@ -212,4 +221,42 @@ fn warnings_go_to_stderr_and_the_summary_unless_quiet() {
     assert_eq!(lenient.status.code(), Some(0), "{}", String::from_utf8_lossy(&lenient.stderr));
     let stderr = String::from_utf8_lossy(&lenient.stderr);
     assert_eq!(stderr.trim_end(), "warning: import: AUTO1.DAT: skipped lines: 1 malformed");
+}
+
+#[test]
+fn a_wrong_counter_modulus_is_named_instead_of_driven() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path().join("d");
+    simulate(&d, 2);
+    // Counters that start 5536 pulses short of the wrap, so every wheel wraps at 65536
+    // about 200 m into the drive.
+    let abs = std::fs::read_to_string(d.join("AUTO1.DAT")).unwrap();
+    let shifted: String = abs
+        .lines()
+        .map(|l| {
+            let mut f: Vec<String> = l.split(' ').map(str::to_string).collect();
+            for c in &mut f[1..5] {
+                *c = ((c.parse::<u64>().unwrap() + 60_000) % 65_536).to_string();
+            }
+            f.join(" ") + "\n"
+        })
+        .collect();
+    let rear_right = |l: &str| l.split(' ').nth(3).unwrap().parse::<u64>().unwrap();
+    let lines: Vec<&str> = shifted.lines().collect();
+    assert!(rear_right(lines[0]) == 60_000 && rear_right(lines[lines.len() - 1]) < 60_000, "wraps");
+    std::fs::write(d.join("AUTO1.DAT"), shifted).unwrap();
+    let t = tmp.path().join("t.csv");
+    let georef = trasse(&["georef", d.to_str().unwrap(), "--out", t.to_str().unwrap()]);
+    assert!(georef.status.success(), "the right modulus: {}", String::from_utf8_lossy(&georef.stderr));
+
+    let van = std::fs::read_to_string(d.join("van.toml")).unwrap();
+    assert!(van.contains("counter_modulus = 65536"), "{van}");
+    std::fs::write(d.join("van.toml"), van.replace("counter_modulus = 65536", "counter_modulus = 1048576"))
+        .unwrap();
+    let out_dir = tmp.path().join("o");
+    let out = trasse(&["convert", d.to_str().unwrap(), "--out", out_dir.to_str().unwrap()]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(err.contains("wrap at 65536, not at the van profile's counter_modulus = 1048576"), "{err}");
+    assert!(!out_dir.exists() || names_in(&out_dir).is_empty(), "nothing written");
 }

@@ -41,3 +41,28 @@ fn recover_writes_the_alignment_and_warns_without_a_crs() {
     assert_eq!(bad.status.code(), Some(2), "{}", String::from_utf8_lossy(&bad.stderr));
     assert!(!Path::new(&path("c")).exists(), "nothing written on bad input");
 }
+
+#[test]
+fn a_trajectory_that_jumps_faster_than_a_vehicle_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    // 20 m/s east for 100 s at 10 Hz, with a 2 km jump north at t = 50 s.
+    let mut csv = String::from(trasse_core::trajectory::CSV_HEADER);
+    csv.push('\n');
+    for i in 0..1000 {
+        let north = if i >= 500 { 2000.0 } else { 0.0 };
+        csv.push_str(&format!(
+            "{:.3},{:.4},{north:.4},,,,,,fused\n",
+            1000.0 + 0.1 * i as f64,
+            2.0 * i as f64
+        ));
+    }
+    let t = dir.path().join("t.csv");
+    std::fs::write(&t, csv).unwrap();
+    let out_dir = dir.path().join("a");
+    let out = trasse(&["recover", t.to_str().unwrap(), "--out", out_dir.to_str().unwrap()]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    assert!(stderr.contains("moves 2000.0 m in 0.100 s from GPS time 1049.900 s"), "{stderr}");
+    assert!(stderr.contains("1 such step"), "{stderr}");
+    assert!(!out_dir.exists(), "nothing written");
+}

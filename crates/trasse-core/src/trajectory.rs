@@ -88,10 +88,49 @@ pub struct Trajectory {
     pub epochs: Vec<TrajectoryEpoch>,
 }
 
+/// Fastest a road vehicle drives, m/s (360 km/h): a faster step between two epochs, or
+/// a faster wheel, is a fault of the source (a counter, a fix, a time stamp), not motion.
+pub const MAX_ROAD_SPEED_MPS: f64 = 100.0;
+
+/// A step between consecutive epochs faster than [`MAX_ROAD_SPEED_MPS`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ImpossibleStep {
+    /// Index of the later epoch.
+    pub index: usize,
+    /// Horizontal distance of the step, m.
+    pub distance_m: f64,
+    /// Time of the step, s.
+    pub dt_s: f64,
+}
+
 /// Header of the trajectory CSV that trasse writes (`trasse georef`, simulator scenarios).
 pub const CSV_HEADER: &str = "time,easting,northing,height,heading_deg,speed_mps,sigma_e_m,sigma_n_m,source";
 
 impl Trajectory {
+    /// The steps between consecutive timed epochs that cover more ground than
+    /// [`MAX_ROAD_SPEED_MPS`] allows, with 1 m of slack for time-stamp jitter. Epochs
+    /// without a time or a position are passed over.
+    pub fn impossible_steps(&self) -> Vec<ImpossibleStep> {
+        let ok =
+            |e: &TrajectoryEpoch| e.time_s.is_finite() && e.easting_m.is_finite() && e.northing_m.is_finite();
+        let mut out = Vec::new();
+        let mut last: Option<&TrajectoryEpoch> = None;
+        for (index, e) in self.epochs.iter().enumerate() {
+            if !ok(e) {
+                continue;
+            }
+            if let Some(p) = last {
+                let dt_s = e.time_s - p.time_s;
+                let distance_m = (e.easting_m - p.easting_m).hypot(e.northing_m - p.northing_m);
+                if distance_m > MAX_ROAD_SPEED_MPS * dt_s.max(0.0) + 1.0 {
+                    out.push(ImpossibleStep { index, distance_m, dt_s });
+                }
+            }
+            last = Some(e);
+        }
+        out
+    }
+
     /// The trajectory as CSV with [`CSV_HEADER`]: millimetres for positions, heading in
     /// degrees clockwise from grid north; unknown values are empty fields.
     pub fn to_csv(&self) -> String {
@@ -153,5 +192,40 @@ mod tests {
         let mut lines = csv.lines();
         assert_eq!(lines.next(), Some(CSV_HEADER));
         assert_eq!(lines.next(), Some("1.000,500000.1250,5400000.0000,,90.000000,10.000,,,simulated"));
+    }
+
+    #[test]
+    fn steps_faster_than_a_vehicle_are_found() {
+        let at = |time_s: f64, easting_m: f64| TrajectoryEpoch {
+            time_s,
+            easting_m,
+            northing_m: 0.0,
+            height_m: f64::NAN,
+            heading_rad: f64::NAN,
+            speed_mps: f64::NAN,
+            sigma_e_m: f64::NAN,
+            sigma_n_m: f64::NAN,
+            source: TrajectorySource::Fused,
+        };
+        // 40 m/s, a 1 km jump in 0.1 s, an untimed epoch, 40 m/s again, a repeated time.
+        let t = Trajectory {
+            crs: None,
+            gps_week: None,
+            epochs: vec![
+                at(0.0, 0.0),
+                at(0.1, 4.0),
+                at(0.2, 1004.0),
+                at(f64::NAN, 0.0),
+                at(0.3, 1008.0),
+                at(0.3, 1008.5),
+            ],
+        };
+        let steps = t.impossible_steps();
+        assert_eq!(steps.len(), 1, "{steps:?}");
+        assert_eq!(steps[0].index, 2);
+        assert!((steps[0].distance_m - 1000.0).abs() < 1e-9 && (steps[0].dt_s - 0.1).abs() < 1e-9);
+        let mut twice = t.clone();
+        twice.epochs[5].easting_m = 1010.0;
+        assert_eq!(twice.impossible_steps().len(), 2, "2 m at one time stamp");
     }
 }

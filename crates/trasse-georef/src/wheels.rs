@@ -5,6 +5,7 @@
 use crate::van::VanProfile;
 use serde::Serialize;
 use trasse_core::stream::{wheel, AbsRecord};
+use trasse_core::trajectory::MAX_ROAD_SPEED_MPS;
 use trasse_core::{Error, Result};
 
 /// The ABS stream as intervals between consecutive records.
@@ -79,6 +80,60 @@ pub fn wheel_intervals(abs: &[AbsRecord], counter_modulus: u64) -> Result<WheelI
     Ok(WheelIntervals { epochs_s: times, pulses })
 }
 
+/// [`wheel_intervals`] checked against the van's nominal scale factors: an interval in
+/// which a wheel would have run faster than [`MAX_ROAD_SPEED_MPS`] is an error naming
+/// its GPS times, the wheel and the pulses. A wrong `counter_modulus` shows this way at
+/// every wrap (a counter wrapping at 65 536 read with 2²⁰ counts 983 041 pulses too
+/// many), so the error names the power of two the counters do wrap at when one explains
+/// the jump.
+pub fn checked_wheel_intervals(abs: &[AbsRecord], van: &VanProfile) -> Result<WheelIntervals> {
+    let m = van.abs.counter_modulus;
+    let iv = wheel_intervals(abs, m)?;
+    let sf = crate::van::scale_factors(van);
+    // One metre of slack keeps a pulse between two records microseconds apart from
+    // reading as a speed.
+    let limit_pulses = |i: usize, k: usize| (MAX_ROAD_SPEED_MPS * iv.dt_s(i) + 1.0) / sf[k];
+    let too_fast = |i: usize| (0..4).find(|&k| iv.pulses[i][k].abs() > limit_pulses(i, k));
+    let mut fast = (0..iv.len()).filter_map(|i| too_fast(i).map(|k| (i, k)));
+    let Some((i, k)) = fast.next() else { return Ok(iv) };
+    let count = 1 + fast.count();
+    let d = iv.pulses[i][k].abs();
+    let limit = limit_pulses(i, k);
+    let fits = (1..64)
+        .map(|b| 1u64 << b)
+        .take_while(|&mm| mm < m)
+        .find(|&mm| (0.0..=limit).contains(&(d - (m - mm) as f64)));
+    let moving = iv.pulses.iter().filter(|p| p.iter().any(|v| *v != 0.0)).count();
+    let cause = match fits {
+        Some(mm) => {
+            format!(
+                "the counters look like they wrap at {mm}, not at the van profile's counter_modulus = {m}"
+            )
+        }
+        // Wraps and resets are rare; a wheel too fast all along is a scale factor.
+        None if count >= 10 && count * 100 > moving => format!(
+            "as in {count} of the {moving} intervals of driving: the van profile's \
+             scale_factor_m_per_pulse look too large"
+        ),
+        None => "a counter jumped (a logger reset, a corrupted record, or a wrong counter_modulus in \
+                 the van profile)"
+            .to_string(),
+    };
+    Err(Error::invalid(
+        "ABS stream",
+        format!(
+            "between GPS times {:.3} and {:.3} s the {} wheel ({}) counted {d:.0} pulses, {:.0} m at {} \
+             m/pulse, faster than {MAX_ROAD_SPEED_MPS} m/s: {cause}",
+            iv.epochs_s[i],
+            iv.epochs_s[i + 1],
+            ["front-right", "front-left", "rear-right", "rear-left"][k],
+            wheel::NAMES[k],
+            d * sf[k],
+            sf[k],
+        ),
+    ))
+}
+
 /// Wheel distances of every interval (eq. 6.5: `Δd = ΔP·SF`), `[fr, fl, br, bl]`, m.
 pub fn wheel_distances(iv: &WheelIntervals, scale_factor_m_per_pulse: &[f64; 4]) -> Vec<[f64; 4]> {
     iv.pulses.iter().map(|p| std::array::from_fn(|k| p[k] * scale_factor_m_per_pulse[k])).collect()
@@ -150,6 +205,7 @@ pub fn nominal_rear_distances(iv: &WheelIntervals, van: &VanProfile) -> Vec<f64>
 #[cfg(test)]
 mod tests {
     use super::*;
+    use trasse_core::van::WheelValues;
 
     fn rec(t: f64, c: [u32; 4]) -> AbsRecord {
         AbsRecord { time_s: t, counters: c, baro_hpa: 0.0, forward: true }
@@ -171,6 +227,37 @@ mod tests {
         abs[1].counters[2] = 70000;
         let e = wheel_intervals(&abs, 65536).unwrap_err().to_string();
         assert!(e.contains("record 1 wheel br"), "{e}");
+    }
+
+    #[test]
+    fn a_wheel_faster_than_a_vehicle_is_a_counter_fault() {
+        let mut van = VanProfile::nominal();
+        // 30 pulses per 0.1 s (11 m/s), wrapping at 65536.
+        let abs: Vec<AbsRecord> =
+            (0..30u32).map(|i| rec(0.1 * i as f64, [(65_500 + 30 * i) % 65_536; 4])).collect();
+        assert_eq!(checked_wheel_intervals(&abs, &van).unwrap().pulses[2], [30.0; 4]);
+        van.abs.counter_modulus = 1 << 20;
+        let e = checked_wheel_intervals(&abs, &van).unwrap_err().to_string();
+        assert!(
+            e.contains(
+                "between GPS times 0.100 and 0.200 s the front-right wheel (fr) counted 983070 pulses"
+            ),
+            "{e}"
+        );
+        assert!(e.contains("wrap at 65536, not at the van profile's counter_modulus = 1048576"), "{e}");
+        // A jump no modulus explains.
+        van.abs.counter_modulus = 65_536;
+        let mut reset = abs.clone();
+        reset[5].counters[3] = 40_000;
+        let e = checked_wheel_intervals(&reset, &van).unwrap_err().to_string();
+        assert!(e.contains("rear-left wheel (bl)") && e.contains("a counter jumped"), "{e}");
+        // Scale factors twenty times too large: 220 m/s all along.
+        van.abs.scale_factor_m_per_pulse = WheelValues { fr: 0.7324, fl: 0.7368, br: 0.737, bl: 0.733 };
+        let e = checked_wheel_intervals(&abs, &van).unwrap_err().to_string();
+        assert!(
+            e.contains("as in 29 of the 29 intervals of driving") && e.contains("scale_factor_m_per_pulse"),
+            "{e}"
+        );
     }
 
     #[test]

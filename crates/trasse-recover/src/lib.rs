@@ -54,7 +54,7 @@ pub mod simplify;
 pub mod spline;
 
 use trasse_core::registry::CurvatureSample;
-use trasse_core::{Alignment, Result, Trajectory, TrajectorySource};
+use trasse_core::{Alignment, Error, Result, Trajectory, TrajectorySource};
 
 /// How the positions are smoothed before curvature is taken.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -156,8 +156,27 @@ pub struct Recovery {
 }
 
 /// Recovers the alignment of a trajectory (grid coordinates of its CRS).
+///
+/// A trajectory that steps faster than a road vehicle drives
+/// ([`trasse_core::trajectory::MAX_ROAD_SPEED_MPS`]) is an error: its jumps are faults
+/// of its source, and no alignment fits them.
 pub fn recover(trajectory: &Trajectory, options: &RecoverOptions) -> Result<Recovery> {
     let ep = &trajectory.epochs;
+    let jumps = trajectory.impossible_steps();
+    if let Some(j) = jumps.first() {
+        return Err(Error::invalid(
+            "trajectory",
+            format!(
+                "moves {:.1} m in {:.3} s from GPS time {:.3} s, faster than {} m/s: \
+                 not a vehicle's path ({} such step(s); check the source, e.g. the van profile's counter_modulus or the GNSS)",
+                j.distance_m,
+                j.dt_s,
+                ep[j.index].time_s - j.dt_s,
+                trasse_core::trajectory::MAX_ROAD_SPEED_MPS,
+                jumps.len()
+            ),
+        ));
+    }
     let e: Vec<f64> = ep.iter().map(|x| x.easting_m).collect();
     let n: Vec<f64> = ep.iter().map(|x| x.northing_m).collect();
     let h: Vec<f64> = ep.iter().map(|x| x.height_m).collect();

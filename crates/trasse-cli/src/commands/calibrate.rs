@@ -6,7 +6,7 @@ use std::path::PathBuf;
 use trasse_core::atomic::write_bytes_atomically;
 use trasse_georef::calibrate::{calibrate, CalibrationTuning};
 use trasse_georef::reference::gnss_as_reference;
-use trasse_georef::wheels::wheel_intervals;
+use trasse_georef::wheels::checked_wheel_intervals;
 use trasse_import::{import_drive, ImportOptions};
 
 /// Arguments of `trasse calibrate`.
@@ -29,9 +29,8 @@ pub struct Args {
 }
 
 pub fn run(args: &Args) -> anyhow::Result<()> {
-    if !args.drive.is_dir() {
-        return Err(BadInput(format!("{}: not a drive directory", args.drive.display())).into());
-    }
+    let out = args.out.display();
+    super::check_drive_dir(&args.drive, &args.out, &|d| format!("trasse calibrate {d} --out {out}"), None)?;
     super::check_out_file("--out", &args.out)?;
     let drive = import_drive(&args.drive, &ImportOptions { lenient: args.lenient })?;
     let van = match &args.van {
@@ -57,7 +56,7 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
         ))
         .into());
     };
-    let iv = wheel_intervals(&s.abs, van.abs.counter_modulus)?;
+    let iv = checked_wheel_intervals(&s.abs, &van)?;
     let cal = calibrate(&iv, &reference, &van, &CalibrationTuning::default())?;
     let out = cal.apply_to(&van);
     let header = format!("drive {} against its {kind}\n{}", s.drive_id, cal.summary());

@@ -136,13 +136,14 @@ pub fn drive_summary(p: &Processed, written: &[Written], total_s: f64) -> serde_
 
 pub fn run(args: &Args) -> anyhow::Result<()> {
     let start = Instant::now();
-    if !args.drive.is_dir() {
-        return Err(BadInput(format!("{}: not a drive directory", args.drive.display())).into());
-    }
+    let out = args.out.display();
+    super::check_drive_dir(
+        &args.drive,
+        &args.out,
+        &|d| format!("trasse convert {d} --out {out}"),
+        Some(format!("trasse batch {} --out {out}", args.drive.display())),
+    )?;
     super::check_out_dir(&args.out)?;
-    if let Some(hint) = drives_below(&args.drive, &args.out) {
-        return Err(BadInput(hint).into());
-    }
     let settings = args.settings.to_settings()?;
     let registry = trasse_cli::registry::build();
     pipeline::check_formats(&registry, &args.format).map_err(BadInput)?;
@@ -187,24 +188,6 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
         }
     }
     Ok(())
-}
-
-/// When `dir` is no drive but holds drives a few levels down (a comma2k19 route, a
-/// day's folder of drives), the error that says which and how to convert them.
-fn drives_below(dir: &Path, out: &Path) -> Option<String> {
-    if trasse_cli::batch::is_drive(dir) {
-        return None;
-    }
-    let found = trasse_cli::batch::find_drives_within(dir, out, 3).ok()?;
-    let first = found.first()?;
-    let (dir, first, out) = (dir.display(), first.display(), out.display());
-    Some(match found.len() {
-        1 => format!("{dir}: not a drive itself; the drive is {first}: `trasse convert {first} --out {out}`"),
-        n => format!(
-            "{dir}: not a drive itself, but it holds {n} drives below it ({first}, …): convert one of \
-             those, or all of them with `trasse batch {dir} --out {out}`"
-        ),
-    })
 }
 
 /// The last path component, for progress prefixes.

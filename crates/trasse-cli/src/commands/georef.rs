@@ -41,9 +41,8 @@ pub struct Args {
 }
 
 pub fn run(args: &Args) -> anyhow::Result<()> {
-    if !args.drive.is_dir() {
-        return Err(BadInput(format!("{}: not a drive directory", args.drive.display())).into());
-    }
+    let out = args.out.display();
+    super::check_drive_dir(&args.drive, &args.out, &|d| format!("trasse georef {d} --out {out}"), None)?;
     super::check_out_file("--out", &args.out)?;
     if let Some(report) = &args.report {
         super::check_out_file("--report", report)?;

@@ -1,6 +1,5 @@
 //! `trasse inspect DRIVE [--json] [--lenient]`: what is in a drive, stream by stream.
 
-use crate::commands::BadInput;
 use std::fmt::Write as _;
 use std::path::PathBuf;
 use trasse_import::diagnostics::{DriveDiagnostics, StreamDiagnostics};
@@ -20,9 +19,7 @@ pub struct Args {
 }
 
 pub fn run(args: &Args) -> anyhow::Result<()> {
-    if !args.drive.is_dir() {
-        return Err(BadInput(format!("{}: not a drive directory", args.drive.display())).into());
-    }
+    super::check_drive_dir(&args.drive, std::path::Path::new(""), &|d| format!("trasse inspect {d}"), None)?;
     let drive = import_drive(&args.drive, &ImportOptions { lenient: args.lenient }).map_err(|e| {
         let hint = !args.lenient && matches!(e, trasse_core::Error::Parse { .. });
         let e = anyhow::Error::from(e);

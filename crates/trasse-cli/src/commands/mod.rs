@@ -33,3 +33,36 @@ pub fn check_out_file(flag: &str, out: &std::path::Path) -> Result<(), BadInput>
     }
     Ok(())
 }
+
+/// Checks that `dir` is a drive before any work. A directory that is no drive but holds
+/// drives a few levels down (a comma2k19 route, a day's folder of drives) is bad input
+/// whose message names them: `rerun(d)` is the command line for drive `d`, and `all`
+/// the one for every drive at once where the command has one (`trasse batch`). `skip`
+/// (an output directory) is not searched.
+pub fn check_drive_dir(
+    dir: &std::path::Path,
+    skip: &std::path::Path,
+    rerun: &dyn Fn(&str) -> String,
+    all: Option<String>,
+) -> Result<(), BadInput> {
+    if !dir.is_dir() {
+        return Err(BadInput(format!("{}: not a drive directory", dir.display())));
+    }
+    if trasse_cli::batch::is_drive(dir) {
+        return Ok(());
+    }
+    let Ok(found) = trasse_cli::batch::find_drives_within(dir, skip, 3) else { return Ok(()) };
+    let Some(first) = found.first() else { return Ok(()) };
+    let (dir, first) = (dir.display(), first.display().to_string());
+    Err(BadInput(match (found.len(), all) {
+        (1, _) => format!("{dir}: not a drive itself; the drive is {first}: `{}`", rerun(&first)),
+        (n, Some(all)) => format!(
+            "{dir}: not a drive itself, but it holds {n} drives below it ({first}, …): convert one of \
+             those, or all of them with `{all}`"
+        ),
+        (n, None) => format!(
+            "{dir}: not a drive itself, but it holds {n} drives below it ({first}, …): `{}`",
+            rerun(&first)
+        ),
+    }))
+}

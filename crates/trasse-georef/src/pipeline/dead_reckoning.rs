@@ -10,7 +10,7 @@ use crate::imu::imu_intervals;
 use crate::resample::resample;
 use crate::van::{scale_factors, validate, VanProfile};
 use crate::wheels::{
-    rear_differential_heading, rear_distances, still_runs, wheel_distances, wheel_intervals, Period,
+    checked_wheel_intervals, rear_differential_heading, rear_distances, still_runs, wheel_distances, Period,
 };
 use serde::Serialize;
 use trasse_core::stream::DriveStreams;
@@ -82,7 +82,7 @@ pub fn dead_reckoning_data(
     options: &GeorefOptions,
 ) -> Result<DeadReckoningData> {
     validate(van)?;
-    let iv = wheel_intervals(&streams.abs, van.abs.counter_modulus)?;
+    let iv = checked_wheel_intervals(&streams.abs, van)?;
     let epochs = iv.epochs_s.clone();
     let n = epochs.len();
     let wd = wheel_distances(&iv, &scale_factors(van));
