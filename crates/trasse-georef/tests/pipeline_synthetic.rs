@@ -253,3 +253,30 @@ fn gnss_the_dead_reckoning_rejects_is_named_in_a_warning() {
     let w = rejecting(&s).expect("a warning");
     assert!(w.contains(" GNSS fixes (") && w.contains("check the van profile"), "{w}");
 }
+
+#[test]
+fn wheels_that_disagree_with_gnss_on_distance_are_named_in_a_warning() {
+    let (s, mut van, _) = drive();
+    let opts = GeorefOptions { crs: Some("EPSG:25832".into()), ..Default::default() };
+    let checked = |van: &VanProfile| {
+        let g = georeference(&s, van, &opts).unwrap();
+        let c = g.report.distance_check;
+        (
+            c.wheel_to_gnss,
+            c.windows,
+            g.report.warnings.into_iter().find(|w| w.contains("rear wheels measure")),
+        )
+    };
+    let (ratio, windows, warning) = checked(&van);
+    assert!(
+        (ratio - 1.0).abs() < 0.01 && windows >= 10 && warning.is_none(),
+        "{ratio} over {windows}, {warning:?}"
+    );
+    // A profile with the scale factors of wheels 8 % larger.
+    let sf = &mut van.abs.scale_factor_m_per_pulse;
+    (sf.fr, sf.fl, sf.br, sf.bl) = (sf.fr * 1.08, sf.fl * 1.08, sf.br * 1.08, sf.bl * 1.08);
+    let (ratio, _, warning) = checked(&van);
+    assert!((ratio - 1.08).abs() < 0.01, "{ratio}");
+    assert!(warning
+        .is_some_and(|w| w.starts_with("the rear wheels measure 1.0") && w.contains("trasse calibrate")));
+}

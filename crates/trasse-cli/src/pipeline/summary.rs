@@ -93,6 +93,12 @@ pub fn notes(d: &DriveDiagnostics, g: &GeorefReport) -> Vec<String> {
             g.heading_check.windows, g.heading_check.rms_difference_deg, g.heading_check.max_difference_deg
         ));
     }
+    if g.distance_check.wheel_to_gnss.is_finite() {
+        out.push(format!(
+            "georef: rear-wheel distance / GNSS distance {:.4} (median of {} windows of 5 s)",
+            g.distance_check.wheel_to_gnss, g.distance_check.windows
+        ));
+    }
     if let Some(f) = &g.fusion {
         out.push(format!(
             "georef: {} GNSS fixes used, {} rejected, {} outages > 5 s; odometer scale error {:.2e}",

@@ -3,8 +3,10 @@
 //! alone or fused with GNSS, in the drive's CRS.
 
 mod dead_reckoning;
+mod distance_check;
 
 pub use dead_reckoning::{dead_reckoning_data, heading_check, DeadReckoningData, HeadingCheck};
+pub use distance_check::{distance_check, DistanceCheck};
 
 use crate::accel::{AccelTuning, GapReport};
 use crate::fusion::align::{align_to_gnss, InitialAlignment};
@@ -94,6 +96,8 @@ pub struct GeorefReport {
     pub accel_bias_mps2: Option<f64>,
     /// Gyro vs rear-wheel heading.
     pub heading_check: HeadingCheck,
+    /// Rear-wheel distance vs GNSS.
+    pub distance_check: DistanceCheck,
     /// How the start was found.
     pub initial_alignment: Option<InitialAlignment>,
     /// The fusion filter's account.
@@ -145,6 +149,10 @@ const TURNING_FOR_GAIN_DEG: f64 = 5.0;
 /// reckoning agrees with GNSS reject none, one with a flipped gyro sign rejected 63 %.
 const REJECTED_FIXES_WARNING: f64 = 0.1;
 
+/// Largest departure of the wheels' distance from the GNSS distance that passes without
+/// a warning: tyre wear and pressure change a scale factor by well under 1 %.
+const DISTANCE_WARNING: f64 = 0.05;
+
 /// Georeferences a drive. The report warns when the output CRS scales ground
 /// distances by more than 1 % at the drive, and when the sensors disagree: the gyro
 /// with the wheels, or the dead reckoning with GNSS.
@@ -167,6 +175,14 @@ pub fn georeference(
             "the gyro turns against the rear wheels (gain {:.2} over {} windows of 10 s): the van \
              profile's gyro_sign is probably wrong",
             h.wheel_gain, h.windows
+        ));
+    }
+    let d = r.distance_check;
+    if (d.wheel_to_gnss - 1.0).abs() > DISTANCE_WARNING {
+        r.warnings.push(format!(
+            "the rear wheels measure {:.3}× the distance GNSS does (median of {} windows of 5 s): \
+             the van profile's scale_factor_m_per_pulse are probably wrong (trasse calibrate measures them)",
+            d.wheel_to_gnss, d.windows
         ));
     }
     if let Some(f) = &r.fusion {
@@ -221,6 +237,7 @@ fn georeference_unchecked(
         gaps: vec![],
         accel_bias_mps2: None,
         heading_check: HeadingCheck::default(),
+        distance_check: DistanceCheck::default(),
         initial_alignment: None,
         fusion: None,
         gnss_skipped: GnssSkipped::default(),
@@ -281,6 +298,13 @@ fn georeference_unchecked(
     // Without any absolute position the result is in a local frame, not in the CRS.
     let crs = if absolute { crs } else { None };
     let mut grid = GridModel::new(crs.as_ref());
+    let distances = match meas.first() {
+        Some(m) => {
+            let k = grid.factors(m.easting_m, m.northing_m)?.ground_to_grid(height_m);
+            distance_check(&dr.epochs_s, &dr.ground_m, &meas, k)
+        }
+        None => DistanceCheck::default(),
+    };
     let inputs = DrInputs {
         epochs_s: &dr.epochs_s,
         ground_m: &dr.ground_m,
@@ -333,6 +357,7 @@ fn georeference_unchecked(
         gaps: dr.gaps.clone(),
         accel_bias_mps2: dr.accel_bias_mps2.is_finite().then_some(dr.accel_bias_mps2),
         heading_check: heading_check(&dr),
+        distance_check: distances,
         initial_alignment: alignment,
         fusion: Some(fused.report),
         gnss_skipped: skipped,
