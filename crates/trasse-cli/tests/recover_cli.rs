@@ -66,3 +66,30 @@ fn a_trajectory_that_jumps_faster_than_a_vehicle_is_refused() {
     assert!(stderr.contains("1 such step"), "{stderr}");
     assert!(!out_dir.exists(), "nothing written");
 }
+
+#[test]
+fn what_georef_writes_of_a_100_hz_drive_reads_back_into_recover() {
+    let seg = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../../shared/data/real/comma2k19-example1/b0c9d2329ad1606b_2018-08-02--08-34-47/40"
+    );
+    if !Path::new(seg).is_dir() {
+        eprintln!("skipping: {seg} not found");
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let csv = dir.path().join("t.csv");
+    let geo = trasse(&["georef", seg, "--out", csv.to_str().unwrap()]);
+    assert!(geo.status.success(), "{}", String::from_utf8_lossy(&geo.stderr));
+    // Its CAN epochs lie 9-10 ms apart: in milliseconds two of them shared a time, and
+    // recover refused the file georef had written.
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let times: Vec<&str> = text.lines().skip(1).map(|l| l.split(',').next().unwrap()).collect();
+    assert!(times.len() > 4900 && times.windows(2).all(|w| w[0] != w[1]), "{} epochs", times.len());
+    let rec = trasse(&["recover", csv.to_str().unwrap(), "--out", dir.path().join("a").to_str().unwrap()]);
+    let stderr = String::from_utf8_lossy(&rec.stderr);
+    assert!(rec.status.success(), "{stderr}");
+    // The 60 s drive covers about 1 km of road.
+    let back = trasse_export_landxml::read_file(dir.path().join("a/t.xml")).unwrap();
+    assert!((back[0].length_m() - 1010.0).abs() < 20.0, "{}", back[0].length_m());
+}

@@ -131,14 +131,16 @@ impl Trajectory {
         out
     }
 
-    /// The trajectory as CSV with [`CSV_HEADER`]: millimetres for positions, heading in
-    /// degrees clockwise from grid north; unknown values are empty fields.
+    /// The trajectory as CSV with [`CSV_HEADER`]: microseconds for times (a 100 Hz CAN
+    /// drive has epochs 9 ms apart, which milliseconds rounded onto one time), 0.1 mm
+    /// for positions, heading in degrees clockwise from grid north; unknown values are
+    /// empty fields.
     pub fn to_csv(&self) -> String {
         let mut out = String::with_capacity(self.epochs.len() * 90 + 100);
         out.push_str(CSV_HEADER);
         out.push('\n');
         for e in &self.epochs {
-            push_num(&mut out, e.time_s, 3);
+            push_num(&mut out, e.time_s, 6);
             out.push(',');
             push_num(&mut out, e.easting_m, 4);
             out.push(',');
@@ -191,7 +193,7 @@ mod tests {
         let csv = t.to_csv();
         let mut lines = csv.lines();
         assert_eq!(lines.next(), Some(CSV_HEADER));
-        assert_eq!(lines.next(), Some("1.000,500000.1250,5400000.0000,,90.000000,10.000,,,simulated"));
+        assert_eq!(lines.next(), Some("1.000000,500000.1250,5400000.0000,,90.000000,10.000,,,simulated"));
     }
 
     #[test]

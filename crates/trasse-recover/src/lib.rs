@@ -130,6 +130,13 @@ impl Default for RecoverOptions {
     }
 }
 
+/// Largest RMS of the position residuals a recovered alignment may have, m. A road's
+/// alignment fits a survey trajectory to centimetres and a GNSS-only one to a few
+/// metres; an alignment further off (a fit that could not follow 15 m of noise at 20 m
+/// spacing ended 731 m off, one of a heading random walk 960 m off) describes no road,
+/// and recovery fails instead of returning it.
+pub const MAX_RESIDUAL_RMS_M: f64 = 10.0;
+
 /// What [`recover`] found.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Recovery {

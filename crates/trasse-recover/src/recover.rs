@@ -553,7 +553,9 @@ fn sequential_init(chain: &mut Chain, pts: &Points, feet: &mut [f64], estimate_b
             let keep_end_old = sta_of(keep_to);
             chain.pieces[w0..keep_to].copy_from_slice(&w.pieces[..keep]);
             let keep_end_new = s0 + w.pieces[..keep].iter().map(|p| p.length_m).sum::<f64>();
-            let c = if hi == k_n { b } else { feet.partition(keep_end_old) };
+            // Feet are only nearly monotone: on a track that wanders back on itself
+            // the one found for the kept end may lie before the window's first.
+            let c = if hi == k_n { b } else { feet.partition(keep_end_old).clamp(a, b) };
             for (f, wf) in feet.feet[a..c].iter_mut().zip(&wfeet) {
                 *f = wf + s0;
             }
@@ -725,12 +727,24 @@ fn finish(input: &Input, opts: &RecoverOptions, prep: &Prepared, fitted: Fitted)
         .collect();
     let sum_sq: f64 = out.eval.stages.iter().map(|s| s.sum_sq_m2).sum();
     let n_pts: usize = out.eval.stages.iter().map(|s| s.points).sum();
+    let residual_rms_m = (sum_sq / n_pts.max(1) as f64).sqrt();
+    if residual_rms_m.is_nan() || residual_rms_m > crate::MAX_RESIDUAL_RMS_M {
+        return Err(Error::invalid(
+            "trajectory",
+            format!(
+                "the best alignment found misses it by {residual_rms_m:.1} m RMS (a road's alignment fits \
+                 its trajectory within {} m): the positions are too noisy or do not follow a road's \
+                 tangents, arcs and clothoids",
+                crate::MAX_RESIDUAL_RMS_M
+            ),
+        ));
+    }
     let sigma_bias = cov.first().map(|c| c[(XB, XB)].max(0.0).sqrt() * var0.sqrt()).unwrap_or(f64::NAN);
     Ok(Recovery {
         alignment,
         curvature,
         heading_bias_per_m: estimate_bias.then_some((bias_est, sigma_bias)),
-        residual_rms_m: (sum_sq / n_pts.max(1) as f64).sqrt(),
+        residual_rms_m,
         sigma0: var0.sqrt(),
         smoothing_lambda: obs.lambda,
         smoothing_bandwidth_m: obs.bandwidth_m,
