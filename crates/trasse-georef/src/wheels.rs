@@ -235,7 +235,7 @@ mod tests {
         // 30 pulses per 0.1 s (11 m/s), wrapping at 65536.
         let abs: Vec<AbsRecord> =
             (0..30u32).map(|i| rec(0.1 * i as f64, [(65_500 + 30 * i) % 65_536; 4])).collect();
-        assert_eq!(checked_wheel_intervals(&abs, &van).unwrap().pulses[2], [30.0; 4]);
+        assert_eq!(checked_wheel_intervals(&abs, &van).unwrap().pulses[1], [30.0; 4], "across the wrap");
         van.abs.counter_modulus = 1 << 20;
         let e = checked_wheel_intervals(&abs, &van).unwrap_err().to_string();
         assert!(
