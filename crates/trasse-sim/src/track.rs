@@ -72,6 +72,7 @@ impl Track {
         if alignment.elements.is_empty() {
             return Err(SimError::Option("the alignment has no elements".into()));
         }
+        check_drivable(&alignment)?;
         let profile = match alignment.profile.clone() {
             Some(p) => p,
             None => flat_profile(alignment.sta_start_m, alignment.sta_end_m(), 0.0)?,
@@ -95,6 +96,39 @@ impl Track {
     pub fn length_m(&self) -> f64 {
         self.alignment.length_m()
     }
+}
+
+/// Largest heading change at an element joint that a simulated van drives through, deg:
+/// designs join their elements tangentially (BC001's joints differ by < 0.001°), but a
+/// design may hold an angle point (Mainbrücke's A1 turns 41° between two lines at a
+/// junction). A van cannot turn on the spot, and a drive whose truth does would give
+/// its gyro and its reference trajectory different turns.
+const MAX_ANGLE_POINT_DEG: f64 = 0.5;
+/// Largest gap between one element's end and the next one's start, m.
+const MAX_JOINT_GAP_M: f64 = 0.05;
+
+/// Checks that every element starts where and in the direction its predecessor ends.
+fn check_drivable(alignment: &Alignment) -> Result<(), SimError> {
+    let mut station_m = alignment.sta_start_m;
+    for (k, w) in alignment.elements.windows(2).enumerate() {
+        station_m += w[0].length_m;
+        let (end, start) = (w[0].end(), w[1].start);
+        let turn_deg = trasse_core::angle::wrap_pi(start.heading_rad - end.heading_rad).to_degrees();
+        let gap_m = (start.easting_m - end.easting_m).hypot(start.northing_m - end.northing_m);
+        if turn_deg.abs() > MAX_ANGLE_POINT_DEG || gap_m > MAX_JOINT_GAP_M {
+            let name = &alignment.name;
+            return Err(SimError::Option(format!(
+                "{name}: element {} (a {}) ends at station {station_m:.1} m where element {} (a {}) starts \
+                 {gap_m:.2} m away and turned by {turn_deg:.1}°: a van cannot drive an angle point or a gap, \
+                 so no drive along it can be simulated (at most {MAX_ANGLE_POINT_DEG}° and {MAX_JOINT_GAP_M} m)",
+                k + 1,
+                w[0].kind.as_str(),
+                k + 2,
+                w[1].kind.as_str(),
+            )));
+        }
+    }
+    Ok(())
 }
 
 /// Reads a track file. TOML tracks are read here; `.xml` (LandXML) tracks give

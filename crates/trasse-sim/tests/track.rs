@@ -153,3 +153,29 @@ fn landxml_tracks_ask_for_the_reader_and_alignments_can_be_wrapped() {
     assert_eq!(w.profile.evaluate(50.0), (0.0, 0.0));
     assert!(Track::from_alignment(t.alignment, "EPSG:4326").is_err());
 }
+
+#[test]
+fn an_angle_point_or_a_gap_cannot_be_driven() {
+    let t = common::arc_track(200.0, 100.0);
+    let mut a = t.alignment.clone();
+    let n = a.elements.len();
+    // The arc track's last element, followed by a line that starts 41° off its end.
+    let end = a.elements[n - 1].end();
+    let kinked = trasse_core::Pose::new(end.easting_m, end.northing_m, end.heading_rad + 41f64.to_radians());
+    a.elements.push(trasse_core::Element::line(kinked, 50.0).unwrap());
+    let e = Track::from_alignment(a.clone(), "EPSG:25832").unwrap_err();
+    let text = e.to_string();
+    assert!(e.is_bad_input() && text.contains(&format!("element {n} (a ")), "{text}");
+    assert!(
+        text.contains(&format!("element {} (a line) starts 0.00 m away and turned by 41.0°", n + 1)),
+        "{text}"
+    );
+    // Tangent but 0.3 m away.
+    let moved = trasse_core::Pose::new(end.easting_m + 0.3, end.northing_m, end.heading_rad);
+    a.elements[n] = trasse_core::Element::line(moved, 50.0).unwrap();
+    let text = Track::from_alignment(a.clone(), "EPSG:25832").unwrap_err().to_string();
+    assert!(text.contains("starts 0.30 m away and turned by 0.0°"), "{text}");
+    // Joined where and as the arc ends: drivable.
+    a.elements[n] = trasse_core::Element::line(end, 50.0).unwrap();
+    assert!(Track::from_alignment(a, "EPSG:25832").is_ok());
+}
