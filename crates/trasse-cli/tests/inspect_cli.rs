@@ -1,5 +1,7 @@
 //! `trasse inspect`: the summary, the JSON keys scripts rely on, and exit codes.
 
+mod common;
+
 use std::path::Path;
 use std::process::Command;
 
@@ -71,14 +73,7 @@ fn bad_input_exits_2_naming_file_and_line_and_lenient_counts() {
 
 #[test]
 fn inspect_reads_the_comma2k19_segment() {
-    let seg = concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../../../shared/data/real/comma2k19-example1/b0c9d2329ad1606b_2018-08-02--08-34-47/40"
-    );
-    if !Path::new(seg).is_dir() {
-        eprintln!("skipping: {seg} not found");
-        return;
-    }
+    let Some(seg) = common::comma2k19_segment() else { return };
     let out = trasse(&["inspect", seg, "--json"]);
     assert_eq!(out.status.code(), Some(0), "{}", String::from_utf8_lossy(&out.stderr));
     let j: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();

@@ -1,6 +1,8 @@
 //! `trasse recover` end to end: a simulated drive georeferenced to a trajectory CSV,
 //! then recovered with and without the CSV's CRS.
 
+mod common;
+
 use std::path::Path;
 use std::process::Command;
 
@@ -69,14 +71,7 @@ fn a_trajectory_that_jumps_faster_than_a_vehicle_is_refused() {
 
 #[test]
 fn what_georef_writes_of_a_100_hz_drive_reads_back_into_recover() {
-    let seg = concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../../../shared/data/real/comma2k19-example1/b0c9d2329ad1606b_2018-08-02--08-34-47/40"
-    );
-    if !Path::new(seg).is_dir() {
-        eprintln!("skipping: {seg} not found");
-        return;
-    }
+    let Some(seg) = common::comma2k19_segment() else { return };
     let dir = tempfile::tempdir().unwrap();
     let csv = dir.path().join("t.csv");
     let geo = trasse(&["georef", seg, "--out", csv.to_str().unwrap()]);

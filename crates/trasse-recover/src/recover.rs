@@ -662,6 +662,20 @@ fn finish(input: &Input, opts: &RecoverOptions, prep: &Prepared, fitted: Fitted)
     let Prepared { origin, c, obs, .. } = prep;
     let origin = *origin;
     let Fitted { chain, feet, out, setup, params, blocks, .. } = fitted;
+    let sum_sq: f64 = out.eval.stages.iter().map(|s| s.sum_sq_m2).sum();
+    let n_pts: usize = out.eval.stages.iter().map(|s| s.points).sum();
+    let residual_rms_m = (sum_sq / n_pts.max(1) as f64).sqrt();
+    if residual_rms_m.is_nan() || residual_rms_m > crate::MAX_RESIDUAL_RMS_M {
+        return Err(Error::invalid(
+            "trajectory",
+            format!(
+                "the best alignment found misses it by {residual_rms_m:.1} m RMS (a road's alignment fits \
+                 its trajectory within {} m): the positions are too noisy or do not follow a road's \
+                 tangents, arcs and clothoids",
+                crate::MAX_RESIDUAL_RMS_M
+            ),
+        ));
+    }
     let estimate_bias = setup.free_bias;
     let dof = (out.eval.residuals as f64 - params as f64).max(1.0);
     let var0 = out.eval.cost / dof;
@@ -725,20 +739,6 @@ fn finish(input: &Input, opts: &RecoverOptions, prep: &Prepared, fitted: Fitted)
             }
         })
         .collect();
-    let sum_sq: f64 = out.eval.stages.iter().map(|s| s.sum_sq_m2).sum();
-    let n_pts: usize = out.eval.stages.iter().map(|s| s.points).sum();
-    let residual_rms_m = (sum_sq / n_pts.max(1) as f64).sqrt();
-    if residual_rms_m.is_nan() || residual_rms_m > crate::MAX_RESIDUAL_RMS_M {
-        return Err(Error::invalid(
-            "trajectory",
-            format!(
-                "the best alignment found misses it by {residual_rms_m:.1} m RMS (a road's alignment fits \
-                 its trajectory within {} m): the positions are too noisy or do not follow a road's \
-                 tangents, arcs and clothoids",
-                crate::MAX_RESIDUAL_RMS_M
-            ),
-        ));
-    }
     let sigma_bias = cov.first().map(|c| c[(XB, XB)].max(0.0).sqrt() * var0.sqrt()).unwrap_or(f64::NAN);
     Ok(Recovery {
         alignment,

@@ -297,6 +297,7 @@ fn process_imported_drive(
     settings_map.insert(INPUT_DIGEST_KEY.into(), digest.clone());
     settings_map.insert("trajectory_source".into(), geo.report.source.as_str().into());
     let ep = &geo.trajectory.epochs;
+    let warnings = summary::warnings(&imported.diagnostics, &geo.report);
     let meta = DriveMetadata {
         source_files,
         start_time_s: ep.first().map(|e| e.time_s),
@@ -306,7 +307,7 @@ fn process_imported_drive(
         settings: settings_map,
         sensor_summary: summary::sensor_summary(&imported.diagnostics),
         accuracy,
-        notes: summary::notes(&imported.diagnostics, &geo.report),
+        notes: summary::notes(warnings.clone(), &imported.diagnostics, &geo.report),
     };
     Ok(Processed {
         drive_id,
@@ -316,7 +317,7 @@ fn process_imported_drive(
         meta,
         input_sha256: digest,
         residual_rms_m: rec.residual_rms_m,
-        warnings: summary::warnings(&imported.diagnostics, &geo.report),
+        warnings,
         timings,
     })
 }

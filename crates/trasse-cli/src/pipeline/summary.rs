@@ -71,9 +71,10 @@ pub fn sensor_summary(d: &DriveDiagnostics) -> SummaryTable {
     SummaryTable { columns: columns.iter().map(|c| c.to_string()).collect(), rows }
 }
 
-/// Notes for the report: import and georeferencing warnings and their key figures.
-pub fn notes(d: &DriveDiagnostics, g: &GeorefReport) -> Vec<String> {
-    let mut out = warnings(d, g);
+/// Notes for the report: the drive's [`warnings`], then the key figures of its import
+/// and georeferencing.
+pub fn notes(warnings: Vec<String>, d: &DriveDiagnostics, g: &GeorefReport) -> Vec<String> {
+    let mut out = warnings;
     if let Some(st) = &d.streams.abs.stationary {
         out.push(format!(
             "abs: {} stationary periods, {:.1} s in total (gyro bias estimated in each)",

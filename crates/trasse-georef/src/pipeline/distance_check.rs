@@ -3,6 +3,8 @@
 //! distance to the GNSS chord over windows of a few seconds.
 
 use crate::gnss::GnssMeasurement;
+use crate::heading::integrate;
+use crate::resample::resample;
 use serde::Serialize;
 
 /// Time a window spans, s: long enough for the chord to dwarf the fixes' noise (metres),
@@ -41,22 +43,10 @@ pub fn distance_check(
     fixes: &[GnssMeasurement],
     grid_scale: f64,
 ) -> DistanceCheck {
-    if epochs_s.len() < 2 || fixes.len() < 2 {
-        return DistanceCheck::default();
-    }
-    let mut cum = Vec::with_capacity(epochs_s.len());
-    cum.push(0.0);
-    for (i, d) in ground_m.iter().enumerate().take(epochs_s.len() - 1) {
-        cum.push(cum[i] + d);
-    }
-    let (t0, t1) = (epochs_s[0], epochs_s[epochs_s.len() - 1]);
-    let distance_at = |t: f64| {
-        let i = epochs_s.partition_point(|&x| x <= t).clamp(1, epochs_s.len() - 1);
-        let (ta, tb) = (epochs_s[i - 1], epochs_s[i]);
-        let f = if tb > ta { ((t - ta) / (tb - ta)).clamp(0.0, 1.0) } else { 0.0 };
-        cum[i - 1] + f * (cum[i] - cum[i - 1])
-    };
-    let inside = |f: &GnssMeasurement| f.time_s >= t0 && f.time_s <= t1;
+    // The wheels' distance at each fix (NaN outside the ABS span).
+    let travelled_m = integrate(0.0, ground_m);
+    let fix_times: Vec<f64> = fixes.iter().map(|f| f.time_s).collect();
+    let at_fix = resample(epochs_s, &travelled_m, &fix_times);
     let mut ratios = Vec::new();
     let mut j = 0;
     while j < fixes.len() {
@@ -66,14 +56,15 @@ pub fn distance_check(
         };
         let b = &fixes[k];
         let chord_m = (b.easting_m - a.easting_m).hypot(b.northing_m - a.northing_m) / grid_scale;
-        if inside(a) && inside(b) && b.time_s - a.time_s <= MAX_WINDOW_S && chord_m >= MIN_CHORD_M {
-            ratios.push((distance_at(b.time_s) - distance_at(a.time_s)) / chord_m);
+        let wheels_m = at_fix[k] - at_fix[j];
+        if wheels_m.is_finite() && b.time_s - a.time_s <= MAX_WINDOW_S && chord_m >= MIN_CHORD_M {
+            ratios.push(wheels_m / chord_m);
         }
         j = k;
     }
-    if ratios.len() < MIN_WINDOWS {
-        return DistanceCheck { windows: ratios.len(), wheel_to_gnss: f64::NAN };
-    }
     let windows = ratios.len();
+    if windows < MIN_WINDOWS {
+        return DistanceCheck { windows, wheel_to_gnss: f64::NAN };
+    }
     DistanceCheck { windows, wheel_to_gnss: super::median(ratios.into_iter()).unwrap_or(f64::NAN) }
 }

@@ -220,7 +220,7 @@ fn grid_scale_warning(t: &Trajectory, backend: CrsBackend) -> Result<Option<Stri
     )))
 }
 
-/// [`georeference`] without the CRS check.
+/// [`georeference`] without its warnings about the CRS and the sensors.
 fn georeference_unchecked(
     streams: &DriveStreams,
     van: &VanProfile,
@@ -300,7 +300,9 @@ fn georeference_unchecked(
     let mut grid = GridModel::new(crs.as_ref());
     let distances = match meas.first() {
         Some(m) => {
-            let k = grid.factors(m.easting_m, m.northing_m)?.ground_to_grid(height_m);
+            // A model of its own: the fusion's caches its factors where it last moved.
+            let factors = GridModel::new(crs.as_ref()).factors(m.easting_m, m.northing_m)?;
+            let k = factors.ground_to_grid(height_m);
             distance_check(&dr.epochs_s, &dr.ground_m, &meas, k)
         }
         None => DistanceCheck::default(),
