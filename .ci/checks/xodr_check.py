@@ -14,6 +14,7 @@ Usage: xodr_check.py FILE.xodr [SAMPLES.csv]   (exit status 1 on any failure)
 """
 
 import csv
+import logging
 import math
 import sys
 import xml.etree.ElementTree as ET
@@ -29,6 +30,9 @@ def asam_issues(path):
     from qc_baselib.models.result import StatusType
     from qc_opendrive import constants
     from qc_opendrive.main import run_checks
+
+    # The checker logs every step at INFO; its findings are printed below.
+    logging.getLogger().setLevel(logging.WARNING)
 
     config = Configuration()
     config.set_config_param("InputFile", path)
@@ -164,7 +168,7 @@ def main():
         n, worst_xy, worst_z, bad = compare(path, sys.argv[2])
         print(
             f"  {path}: {n} samples every 10 m, independent evaluation vs trasse: "
-            f"max plan {worst_xy * 1000:.4f} mm, max elevation {worst_z * 1000:.4f} mm"
+            f"max plan {worst_xy:.2e} m, max elevation {worst_z:.2e} m (tolerance {TOLERANCE_M} m)"
         )
         for b in bad[:20]:
             print(f"    {b}")

@@ -82,10 +82,10 @@ fn samples_csv(alignments: &[Alignment]) -> String {
     for (i, a) in alignments.iter().enumerate() {
         for p in a.sample(SPACING_M) {
             let z =
-                a.profile.as_ref().map(|p_| format!("{:.6}", p_.evaluate(p.station_m).0)).unwrap_or_default();
+                a.profile.as_ref().map(|p_| format!("{:.9}", p_.evaluate(p.station_m).0)).unwrap_or_default();
             let _ = writeln!(
                 out,
-                "{},{:.6},{:.6},{:.6},{z}",
+                "{},{:.9},{:.9},{:.9},{z}",
                 i + 1,
                 p.station_m - a.sta_start_m,
                 p.pose.easting_m,

@@ -38,9 +38,9 @@ fn samples_csv(alignments: &[Alignment]) -> String {
     for (i, a) in alignments.iter().enumerate() {
         for p in a.sample(10.0) {
             let z =
-                a.profile.as_ref().map(|pr| format!("{:.6}", pr.evaluate(p.station_m).0)).unwrap_or_default();
+                a.profile.as_ref().map(|pr| format!("{:.9}", pr.evaluate(p.station_m).0)).unwrap_or_default();
             let (s, e, n) = (p.station_m - a.sta_start_m, p.pose.easting_m, p.pose.northing_m);
-            let _ = writeln!(out, "{},{s:.6},{e:.6},{n:.6},{z}", i + 1);
+            let _ = writeln!(out, "{},{s:.9},{e:.9},{n:.9},{z}", i + 1);
         }
     }
     out
