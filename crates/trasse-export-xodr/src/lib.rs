@@ -91,3 +91,45 @@ impl Exporter for XodrExporter {
         write_file(path, input.alignments, &options)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use trasse_core::alignment::ElementSpec;
+    use trasse_core::{Alignment, Pose};
+
+    #[test]
+    fn the_registry_plugin_names_the_drive_and_georeferences() {
+        let a = Alignment::from_chain(
+            "A1",
+            Pose::new(513_000.0, 5_403_000.0, 1.0),
+            0.0,
+            &[
+                ElementSpec::Line { length_m: 100.0 },
+                ElementSpec::Arc { length_m: 50.0, curvature_per_m: 0.002 },
+            ],
+        )
+        .unwrap();
+        let input = ExportInput {
+            drive_id: "drive-7",
+            alignments: std::slice::from_ref(&a),
+            trajectory: None,
+            curvature: &[],
+            crs: Some("EPSG:25832"),
+            drive: None,
+        };
+        let tmp = tempfile::tempdir().unwrap();
+        let dir = tmp.path();
+        let path = dir.join("drive-7.xodr");
+        XodrExporter.export(&input, &path).unwrap();
+        let text = std::fs::read_to_string(&path).unwrap();
+        assert!(text.contains("name=\"drive-7\"") && text.contains("vendor=\"trasse\""), "{text}");
+        let source = format!("value=\"trasse {}, drive drive-7\"", env!("CARGO_PKG_VERSION"));
+        assert!(text.contains(&source), "{text}");
+        assert!(text.contains("+proj=utm +zone=32") && text.contains("<road name=\"A1\""), "{text}");
+        // A CRS that is not an EPSG code is refused rather than written without georeference.
+        let bad = ExportInput { crs: Some("my local grid"), ..input };
+        let e = XodrExporter.export(&bad, &dir.join("x.xodr")).unwrap_err().to_string();
+        assert!(e.contains("my local grid") && !dir.join("x.xodr").exists(), "{e}");
+    }
+}

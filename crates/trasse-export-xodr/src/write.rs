@@ -492,6 +492,32 @@ mod tests {
     }
 
     #[test]
+    fn only_collinear_lines_that_join_are_merged() {
+        use trasse_core::Pose;
+        let line = |e: f64, n: f64, az: f64, l: f64| Element::line(Pose::new(e, n, az), l).unwrap();
+        let az = 0.3f64;
+        let (u, v) = (az.sin(), az.cos());
+        // 100 m, then 50 m continuing within 1e-7 rad and 0.1 mm: one line of 150 m.
+        let a = line(0.0, 0.0, az, 100.0);
+        let b = line(100.0 * u + 1e-4, 100.0 * v, az + 1e-7, 50.0);
+        let merged = merge_collinear_lines(&[a.clone(), b.clone()]);
+        assert_eq!(merged.len(), 1);
+        assert_eq!((merged[0].length_m, merged[0].start), (150.0, a.start));
+        // A real angle point, or a 1 mm gap, stays two lines; so does a line after an arc.
+        assert_eq!(merge_collinear_lines(&[a.clone(), line(100.0 * u, 100.0 * v, az + 1e-5, 50.0)]).len(), 2);
+        assert_eq!(merge_collinear_lines(&[a.clone(), line(100.0 * u + 1e-3, 100.0 * v, az, 50.0)]).len(), 2);
+        let arc = Element::arc(Pose::new(0.0, 0.0, az), 10.0, 0.01).unwrap();
+        assert_eq!(
+            merge_collinear_lines(&[
+                arc.clone(),
+                line(arc.end().easting_m, arc.end().northing_m, arc.end().heading_rad, 5.0)
+            ])
+            .len(),
+            2
+        );
+    }
+
+    #[test]
     fn origin_is_the_rounded_centre_unless_already_local() {
         assert_eq!(local_origin(&[-500.0, 800.0, 0.0, 900.0]), (0.0, 0.0));
         assert_eq!(local_origin(&[513_000.0, 517_020.0, 5_403_000.0, 5_405_060.0]), (515_000.0, 5_404_000.0));
