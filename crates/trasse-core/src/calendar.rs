@@ -34,6 +34,18 @@ pub fn utc_date_time(unix_s: i64) -> (String, String) {
     (format!("{y:04}-{m:02}-{d:02}"), format!("{:02}:{:02}:{:02}", secs / 3600, secs / 60 % 60, secs % 60))
 }
 
+/// Unix time of an output's time stamp: `SOURCE_DATE_EPOCH` when set (reproducible
+/// outputs), else the current time, s.
+pub fn source_date_epoch_or_now() -> i64 {
+    if let Some(t) = std::env::var("SOURCE_DATE_EPOCH").ok().and_then(|v| v.trim().parse().ok()) {
+        return t;
+    }
+    std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map(|d| d.as_secs() as i64)
+        .unwrap_or(0)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -41,10 +41,11 @@ pub fn to_string(alignments: &[Alignment], options: &WriteOptions) -> Result<Str
         return Err(Error::invalid("LandXML export", "no alignment to write"));
     }
     for a in alignments {
-        check_writable(a)?;
+        a.check_writable()?;
     }
-    let (date, time) =
-        trasse_core::calendar::utc_date_time(options.unix_time_s.unwrap_or_else(now_or_source_date_epoch));
+    let (date, time) = trasse_core::calendar::utc_date_time(
+        options.unix_time_s.unwrap_or_else(trasse_core::calendar::source_date_epoch_or_now),
+    );
     let crs = options.crs.clone().or_else(|| alignments.iter().find_map(|a| a.crs.clone()));
     let mut w = Writer::new_with_indent(Vec::new(), b' ', 2);
     let io_err = |e: io::Error| Error::invalid("LandXML export", e.to_string());
@@ -104,29 +105,6 @@ pub fn to_string(alignments: &[Alignment], options: &WriteOptions) -> Result<Str
     let mut bytes = w.into_inner();
     bytes.push(b'\n');
     Ok(String::from_utf8(bytes).expect("the writer emits UTF-8"))
-}
-
-/// Rejects models with non-finite numbers (fields are public, so they may not have
-/// gone through the checking constructors).
-fn check_writable(a: &Alignment) -> Result<()> {
-    if a.elements.is_empty() {
-        return Err(Error::invalid(format!("alignment \"{}\"", a.name), "has no elements"));
-    }
-    for (i, e) in a.elements.iter().enumerate() {
-        let nums = [e.start.easting_m, e.start.northing_m, e.start.heading_rad, e.length_m];
-        if !nums.iter().chain([&e.curvature_start_per_m, &e.curvature_end_per_m]).all(|v| v.is_finite())
-            || e.length_m <= 0.0
-        {
-            return Err(Error::invalid(
-                format!("alignment \"{}\" element {}", a.name, i + 1),
-                "non-finite number or non-positive length",
-            ));
-        }
-    }
-    if !a.sta_start_m.is_finite() {
-        return Err(Error::invalid(format!("alignment \"{}\"", a.name), "non-finite start station"));
-    }
-    Ok(())
 }
 
 /// `Alignment@name` must be unique within `Alignments` (XSD `uAlnName`): repeated
@@ -341,17 +319,6 @@ fn write_profile<W: io::Write>(w: &mut Writer<W>, p: &Profile, name: &str) -> io
         Ok(())
     })?;
     Ok(())
-}
-
-/// `SOURCE_DATE_EPOCH` when set (reproducible outputs), else the current time.
-fn now_or_source_date_epoch() -> i64 {
-    if let Some(t) = std::env::var("SOURCE_DATE_EPOCH").ok().and_then(|v| v.trim().parse().ok()) {
-        return t;
-    }
-    std::time::SystemTime::now()
-        .duration_since(std::time::UNIX_EPOCH)
-        .map(|d| d.as_secs() as i64)
-        .unwrap_or(0)
 }
 
 #[cfg(test)]

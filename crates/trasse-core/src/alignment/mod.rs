@@ -178,6 +178,30 @@ impl Alignment {
         self.elements.iter().map(|e| e.length_m).sum()
     }
 
+    /// Checks what a writer needs: at least one element, finite numbers and positive
+    /// lengths (the fields are public, so a model need not have gone through the
+    /// checking constructors).
+    pub fn check_writable(&self) -> Result<()> {
+        if self.elements.is_empty() {
+            return Err(Error::invalid(format!("alignment \"{}\"", self.name), "has no elements"));
+        }
+        for (i, e) in self.elements.iter().enumerate() {
+            let nums = [e.start.easting_m, e.start.northing_m, e.start.heading_rad, e.length_m];
+            if !nums.iter().chain([&e.curvature_start_per_m, &e.curvature_end_per_m]).all(|v| v.is_finite())
+                || e.length_m <= 0.0
+            {
+                return Err(Error::invalid(
+                    format!("alignment \"{}\" element {}", self.name, i + 1),
+                    "non-finite number or non-positive length",
+                ));
+            }
+        }
+        if !self.sta_start_m.is_finite() {
+            return Err(Error::invalid(format!("alignment \"{}\"", self.name), "non-finite start station"));
+        }
+        Ok(())
+    }
+
     /// Station at the end, m.
     pub fn sta_end_m(&self) -> f64 {
         self.sta_start_m + self.length_m()
