@@ -35,7 +35,7 @@ pub struct XodrRoad {
     pub alignment: Alignment,
     /// `road@length`, m.
     pub length_m: f64,
-    /// The elevation records in `s` order.
+    /// The elevation records in `s` order (the header's offset `z` added to `a`).
     pub elevation: Vec<ElevationPoly>,
 }
 
@@ -77,7 +77,7 @@ struct RoadBuilder {
     sta_start_m: f64,
     /// `(s, x, y, hdg, length, byte offset)` of the open `geometry`.
     geometry: Option<(f64, f64, f64, f64, f64, usize)>,
-    /// `(s, local start pose, length, kind, k0, k1)` per geometry.
+    /// `(s, local start pose, length, kind, k0, k1, byte offset)` per geometry.
     elements: Vec<(f64, Pose, f64, ElementKind, f64, f64, usize)>,
     elevation: Vec<ElevationPoly>,
 }
@@ -248,7 +248,7 @@ pub fn read_str(text: &str, path: Option<&Path>) -> Result<XodrFile> {
     if !seen_root {
         return Err(Error::parse(line_of(0), "an <OpenDRIVE> root element", Some("no element".into())));
     }
-    let (ox, oy, _) = file.offset_m;
+    let (ox, oy, oz) = file.offset_m;
     for r in roads {
         if r.elements.is_empty() {
             return Err(Error::invalid(
@@ -257,7 +257,18 @@ pub fn read_str(text: &str, path: Option<&Path>) -> Result<XodrFile> {
             ));
         }
         let mut elements = Vec::with_capacity(r.elements.len());
-        for (_, start, length, kind, k0, k1, at) in r.elements {
+        let mut s_end = 0.0;
+        for (s, start, length, kind, k0, k1, at) in r.elements {
+            // Stations come from the lengths, so each geometry must start where the
+            // ones before end (1 µm: the writer's sums are exact to far less).
+            if (s - s_end).abs() > 1e-6 {
+                return Err(Error::parse(
+                    line_of(at),
+                    format!("geometry@s = {s_end} (the sum of the lengths before it)"),
+                    Some(s.to_string()),
+                ));
+            }
+            s_end += length;
             let start = Pose::new(start.easting_m + ox, start.northing_m + oy, start.heading_rad);
             let e = Element::new(kind, start, length, k0, k1)
                 .map_err(|err| Error::parse(line_of(at), "a valid geometry", Some(err.to_string())))?;
@@ -265,7 +276,8 @@ pub fn read_str(text: &str, path: Option<&Path>) -> Result<XodrFile> {
         }
         let alignment =
             Alignment { name: r.name, crs: None, sta_start_m: r.sta_start_m, elements, profile: None };
-        file.roads.push(XodrRoad { id: r.id, alignment, length_m: r.length_m, elevation: r.elevation });
+        let elevation = r.elevation.into_iter().map(|e| ElevationPoly { a: e.a + oz, ..e }).collect();
+        file.roads.push(XodrRoad { id: r.id, alignment, length_m: r.length_m, elevation });
     }
     Ok(file)
 }
@@ -283,6 +295,9 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(e.contains("bad.xodr:5") && e.contains("geometry@hdg") && e.contains("north"), "{e}");
+        let gap = text.replace("<paramPoly3 aU=\"0\"/>", "<line/>").replace("s=\"0\" x=", "s=\"2\" x=");
+        let e = read_str(&gap, Some(Path::new("gap.xodr"))).unwrap_err().to_string();
+        assert!(e.contains("gap.xodr:5") && e.contains("geometry@s"), "{e}");
         let e = read_str("<LandXML/>", None).unwrap_err().to_string();
         assert!(e.contains("OpenDRIVE"), "{e}");
     }
