@@ -73,7 +73,7 @@ pub struct DriveResult {
     pub warnings: Vec<String>,
     /// Wall time of this drive, s.
     pub seconds: f64,
-    /// Of that, waiting for the database lock (another worker writing its drive), s.
+    /// Of that, waiting for the database lock (another worker or run writing its drive), s.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub db_wait_s: Option<f64>,
     /// Of that, writing the drive's transaction into the database (serialised), s.
@@ -81,7 +81,7 @@ pub struct DriveResult {
     pub db_write_s: Option<f64>,
 }
 
-/// The run summary (`batch-summary.json`).
+/// The run summary (`batch-summary-<time>-<pid>.json`, copied to `batch-summary.json`).
 #[derive(Debug, Clone, serde::Serialize)]
 pub struct BatchSummary {
     /// Software version.
@@ -90,8 +90,11 @@ pub struct BatchSummary {
     pub root: PathBuf,
     /// The database written.
     pub db: PathBuf,
-    /// Worker threads.
+    /// Worker threads (at most one per drive).
     pub jobs: usize,
+    /// Temporary files of killed runs removed before this one started.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub removed_temporaries: Vec<PathBuf>,
     /// Drives found.
     pub drives: usize,
     /// Drives converted.
@@ -159,6 +162,8 @@ pub fn done_drives(db: &Path) -> Result<HashMap<String, String>, rusqlite::Error
         return Ok(out);
     }
     let conn = rusqlite::Connection::open(db)?;
+    // Another run may be writing a drive: wait for it rather than fail.
+    conn.busy_timeout(DB_TURN_TIMEOUT)?;
     let has: bool = conn
         .query_row("SELECT count(*) FROM sqlite_master WHERE type = 'table' AND name = 'drives'", [], |r| {
             r.get::<_, i64>(0)
@@ -178,6 +183,39 @@ pub fn done_drives(db: &Path) -> Result<HashMap<String, String>, rusqlite::Error
         }
     }
     Ok(out)
+}
+
+/// How long a run waits for its turn on the database (another run, or another process
+/// reading it, holding the lock) before the drive fails.
+const DB_TURN_TIMEOUT: std::time::Duration = std::time::Duration::from_secs(600);
+
+/// The lock file of `db`: `.<name>.lock` beside it.
+pub fn lock_path(db: &Path) -> PathBuf {
+    let name = db.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+    db.with_file_name(format!(".{name}.lock"))
+}
+
+/// One run's turn on the database: an exclusive SQLite transaction on its lock file
+/// ([`lock_path`]), so that concurrent runs (other processes) write their drives one at
+/// a time, and the first to create the database does so before anyone else adds to it
+/// (two runs each creating it and renaming it into place lost each other's drives).
+/// SQLite waits for the turn ([`DB_TURN_TIMEOUT`]); a killed run's lock goes with its
+/// process. The turn ends when this is dropped.
+struct DbTurn(rusqlite::Connection);
+
+impl DbTurn {
+    fn take(db: &Path) -> Result<Self, rusqlite::Error> {
+        let conn = rusqlite::Connection::open(lock_path(db))?;
+        conn.busy_timeout(DB_TURN_TIMEOUT)?;
+        conn.execute_batch("BEGIN EXCLUSIVE")?;
+        Ok(DbTurn(conn))
+    }
+}
+
+impl Drop for DbTurn {
+    fn drop(&mut self) {
+        let _ = self.0.execute_batch("COMMIT");
+    }
 }
 
 /// State shared by the workers behind the database lock.
@@ -238,13 +276,17 @@ fn one_drive(
     let waited = Instant::now();
     let (db_wait_s, db_write_s) = {
         let mut g = db.lock().unwrap_or_else(|p| p.into_inner());
-        let wait_s = waited.elapsed().as_secs_f64();
         if let Some(other) = g.ids.get(&p.drive_id) {
             let why = format!("drive id {} is also the id of {}", p.drive_id, other.display());
             return Err((id, why));
         }
+        let turn = DbTurn::take(&o.db).map_err(|e| {
+            (id.clone(), format!("database {} lock {}: {e}", o.db.display(), lock_path(&o.db).display()))
+        })?;
+        let wait_s = waited.elapsed().as_secs_f64();
         let write = Instant::now();
         rows.write(&o.db).map_err(|e| (id.clone(), crate::error_text(&e)))?;
+        drop(turn);
         g.ids.insert(p.drive_id.clone(), dir.to_path_buf());
         (wait_s, write.elapsed().as_secs_f64())
     };
@@ -275,9 +317,18 @@ pub fn run_batch(
     pipeline::check_formats(&registry, &o.formats)?;
     std::fs::create_dir_all(&o.out_dir)?;
     let drives = find_drives(&o.root, &o.out_dir)?;
+    // Temporary files of runs that were killed while writing.
+    let mut stale = trasse_core::atomic::remove_stale_temps(&o.out_dir);
+    if let Some(d) = o.db.parent().filter(|d| !d.as_os_str().is_empty()) {
+        if d.canonicalize().ok() != o.out_dir.canonicalize().ok() {
+            stale.extend(trasse_core::atomic::remove_stale_temps(d));
+        }
+    }
     let done = done_drives(&o.db).map_err(|e| format!("database {}: {e}", o.db.display()))?;
     let db = Mutex::new(Db { ids: HashMap::new() });
-    let pool = rayon::ThreadPoolBuilder::new().num_threads(o.jobs.max(1)).build()?;
+    // More workers than drives only wait (and 10 000 idle threads cost minutes).
+    let jobs = o.jobs.clamp(1, drives.len().max(1));
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(jobs).build()?;
     let results: Vec<DriveResult> = pool.install(|| {
         drives
             .par_iter()
@@ -308,7 +359,8 @@ pub fn run_batch(
         software: pipeline::software_version(),
         root: o.root.clone(),
         db: o.db.clone(),
-        jobs: o.jobs.max(1),
+        jobs,
+        removed_temporaries: stale,
         drives: results.len(),
         converted: count(Status::Converted),
         skipped: count(Status::Skipped),

@@ -27,6 +27,8 @@
 //! - [`crs`]: projected coordinate systems (pure Rust through `proj4rs`).
 //! - [`registry`]: importer and exporter plugin traits and the registry `trasse formats` prints.
 //! - [`error`]: the error type with file/line/byte locations.
+//! - [`input`]: opening input files: regular files only, a size limit per kind.
+//! - [`naming`]: output file names from drive ids that cannot leave the output folder.
 //! - [`atomic`]: write-then-rename so that no half-written output is ever left behind.
 //! - [`calendar`]: Gregorian dates ↔ day counts (time stamps without a date crate).
 //! - [`van`]: the van profile (`van.toml`): vehicle geometry, wheel scale factors, IMU signs.
@@ -37,6 +39,8 @@ pub mod atomic;
 pub mod calendar;
 pub mod crs;
 pub mod error;
+pub mod input;
+pub mod naming;
 pub mod registry;
 pub mod serde_nan;
 pub mod stream;

@@ -47,6 +47,10 @@ impl Node {
     }
 }
 
+/// Deepest element nesting read: the tree is built and dropped recursively, and a file
+/// nested 200 000 deep overflowed the stack.
+const MAX_DEPTH: usize = 256;
+
 /// The decoded input text and what is needed to turn offsets into locations.
 #[derive(Debug)]
 pub(crate) struct Source {
@@ -149,6 +153,13 @@ impl Source {
             match event {
                 Event::Start(_) | Event::Empty(_) if root.is_some() => {
                     return Err(Error::parse(self.location(offset), "nothing after the root element", None));
+                }
+                Event::Start(_) if stack.len() >= MAX_DEPTH => {
+                    return Err(Error::parse(
+                        self.location(offset),
+                        format!("elements nested at most {MAX_DEPTH} deep (LandXML needs about 10)"),
+                        Some(format!("an element at depth {}", stack.len() + 1)),
+                    ));
                 }
                 Event::Start(ref e) | Event::Empty(ref e) => {
                     let mut node = Node {

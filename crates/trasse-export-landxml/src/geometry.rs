@@ -69,6 +69,20 @@ pub(crate) fn read_element(
     node: &Node,
     prev: Option<&Element>,
 ) -> Result<Option<Element>> {
+    // What no road has is refused before anything is computed from it.
+    let scale = ctx.units.linear_m;
+    for (attr, max) in [
+        ("length", trasse_core::alignment::MAX_ELEMENT_LENGTH_M),
+        ("radius", trasse_core::alignment::MAX_RADIUS_M),
+    ] {
+        if let Some(v) = ctx.num(node, attr)?.filter(|v| v.is_finite() && (v * scale).abs() > max) {
+            return Err(Error::parse(
+                ctx.loc(node),
+                format!("{attr} at most {max} m on <{}> (no road element is larger)", node.name),
+                Some(format!("{v}")),
+            ));
+        }
+    }
     let element = match node.name.as_str() {
         "Line" => read_line(ctx, node)?,
         "Curve" => read_curve(ctx, node)?,
@@ -82,6 +96,16 @@ pub(crate) fn read_element(
             ))
         }
     };
+    if let Some(e) = &element {
+        if let Some(why) = trasse_core::alignment::extent_problem(
+            e.length_m,
+            e.radius_m(),
+            e.start.easting_m,
+            e.start.northing_m,
+        ) {
+            return Err(Error::parse(ctx.loc(node), format!("a road element on <{}>", node.name), Some(why)));
+        }
+    }
     Ok(element.map(|mut e| {
         e.quality = read_quality(node);
         e

@@ -34,7 +34,7 @@ pub fn read_file(path: impl AsRef<Path>) -> Result<Vec<Alignment>> {
 /// Reads every alignment of a LandXML file, with the reader's warnings.
 pub fn read_file_with_report(path: impl AsRef<Path>) -> Result<(Vec<Alignment>, ReadReport)> {
     let path = path.as_ref();
-    let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
+    let bytes = trasse_core::input::read_input(path, trasse_core::input::InputKind::Alignment)?;
     read_bytes_with_report(&bytes, Some(path))
 }
 
@@ -131,7 +131,16 @@ impl Ctx<'_> {
     pub fn point(&self, parent: &Node, name: &str) -> Result<Option<(f64, f64)>> {
         let Some(p) = parent.child(name) else { return Ok(None) };
         let v = self.numbers(p, 2)?;
-        Ok(Some((v[1] * self.units.linear_m, v[0] * self.units.linear_m)))
+        let (e, n) = (v[1] * self.units.linear_m, v[0] * self.units.linear_m);
+        let max = trasse_core::alignment::MAX_COORDINATE_M;
+        if !(e.abs() <= max && n.abs() <= max) {
+            return Err(Error::parse(
+                self.loc(p),
+                format!("coordinates within ±{max} m in <{name}> (no CRS has larger ones)"),
+                Some(format!("\"{}\"", shorten(p.text.trim()))),
+            ));
+        }
+        Ok(Some((e, n)))
     }
 
     /// A child point the element cannot do without.
@@ -229,7 +238,16 @@ fn read_alignment(ctx: &mut Ctx<'_>, node: &Node, index: usize) -> Result<Option
         }
     };
     let sta_start_m = match ctx.num(node, "staStart")? {
-        Some(s) if s.is_finite() => s * ctx.units.linear_m,
+        Some(s) if (s * ctx.units.linear_m).abs() <= trasse_core::alignment::MAX_COORDINATE_M => {
+            s * ctx.units.linear_m
+        }
+        Some(s) if s.is_finite() => {
+            return Err(Error::parse(
+                ctx.loc(node),
+                format!("a staStart within ±{} m", trasse_core::alignment::MAX_COORDINATE_M),
+                Some(format!("{s:e}")),
+            ))
+        }
         Some(_) => return Err(Error::parse(ctx.loc(node), "a finite staStart", None)),
         None => {
             ctx.warn(node, format!("Alignment \"{name}\" has no staStart: 0 assumed"));
@@ -244,6 +262,13 @@ fn read_alignment(ctx: &mut Ctx<'_>, node: &Node, index: usize) -> Result<Option
     let mut offsets = Vec::new();
     let mut station_m = sta_start_m;
     let mut largest_station_jump: (f64, usize) = (0.0, 0);
+    if coord_geom.children.len() > trasse_core::alignment::MAX_ELEMENTS {
+        return Err(Error::parse(
+            ctx.loc(coord_geom),
+            format!("at most {} elements in <CoordGeom>", trasse_core::alignment::MAX_ELEMENTS),
+            Some(coord_geom.children.len().to_string()),
+        ));
+    }
     for child in &coord_geom.children {
         let prev = elements.last();
         let Some(element) = geometry::read_element(ctx, child, prev)? else { continue };

@@ -3,7 +3,9 @@
 //! wrapping 16-bit counters into pulses per interval (`(p[i] − p[i−1]) mod 65536`).
 
 use crate::discover::pattern_matches;
-use crate::text::{f64_field, parse_lines, read_file, split_exact, u64_field, Bad, ParseStats};
+use crate::text::{
+    f64_field, gps_time_field, parse_lines, read_file, split_exact, u64_field, Bad, ParseStats,
+};
 use std::path::Path;
 use trasse_core::error::{Error, Result};
 use trasse_core::registry::{ImportOptions, ImportReport, Imported, Importer};
@@ -28,7 +30,7 @@ pub fn parse_abs(
 #[inline]
 fn parse_line(line: &[u8], modulus: u64) -> std::result::Result<AbsRecord, Bad> {
     let f = split_exact::<7>(line)?;
-    let time_s = f64_field(f[0], "GPS time of week in seconds (column 1)")?;
+    let time_s = gps_time_field(f[0], "GPS time of week in seconds (column 1)")?;
     let mut counters = [0u32; 4];
     for (w, c) in counters.iter_mut().enumerate() {
         let v = u64_field(f[1 + w], COUNTER_WHAT[w])?;

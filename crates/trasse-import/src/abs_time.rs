@@ -21,6 +21,7 @@ pub fn parse_abs_time(
 fn parse_line(line: &[u8]) -> std::result::Result<AbsTimeRecord, Bad> {
     let f = split_exact::<12>(line)?;
     let pc_time_s = f64_field(f[0], "PC time in seconds (column 1)")?;
+    let pc_time_s = crate::text::check_pc_time(pc_time_s, f[0], "PC time in seconds (column 1)")?;
     let mut counters = [0u32; 3];
     for (i, c) in counters.iter_mut().enumerate() {
         let v = u64_field(f[1 + i], "a raw time counter, an unsigned integer (columns 2–4)")?;

@@ -39,8 +39,7 @@ pub(crate) fn records_of_file<T>(
     mut parse: impl FnMut(&[u8], usize, &mut ParseStats, &mut Vec<T>) -> Result<()>,
 ) -> Result<(Vec<T>, ParseStats)> {
     let mut stats = ParseStats::default();
-    let mut f = std::fs::File::open(path).map_err(|e| Error::io(path, e))?;
-    let len = f.metadata().map_err(|e| Error::io(path, e))?.len();
+    let (mut f, len) = trasse_core::input::open_input(path, trasse_core::input::InputKind::Log)?;
     let len = usize::try_from(len).map_err(|_| Error::io(path, std::io::Error::other("file too large")))?;
     let n = whole_records(len, record_bytes, path, lenient, &mut stats)?;
     let total = n * record_bytes;

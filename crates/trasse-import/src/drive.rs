@@ -10,6 +10,7 @@ use crate::text::{read_file, ParseStats};
 use crate::{abs_time, comma2k19, motion_bin, motion_txt, mpevent, nmea, posevent, sbet};
 use std::path::{Path, PathBuf};
 use trasse_core::error::{Error, Result};
+use trasse_core::input::InputKind;
 use trasse_core::registry::ImportOptions;
 use trasse_core::stream::{DriveStreams, FixQuality};
 use trasse_core::van::VanProfile;
@@ -47,6 +48,26 @@ fn rel(base: &Path, p: &Path) -> PathBuf {
     }
 }
 
+/// Checks a file the manifest names under `key`: a missing one, a directory or a device
+/// (`van = "/dev/zero"`) is bad input located at the manifest, refused before anything
+/// reads it.
+fn named_input(manifest: &Path, key: &str, p: &Path, kind: InputKind) -> Result<()> {
+    match trasse_core::input::check_input(p, kind) {
+        Ok(_) => Ok(()),
+        Err(Error::Io { source, .. }) => Err(Error::parse(
+            trasse_core::Location::file(manifest),
+            format!("{key} naming an existing file"),
+            Some(format!("{} ({source})", p.display())),
+        )),
+        Err(Error::Parse { expected, found, .. }) => Err(Error::parse(
+            trasse_core::Location::file(manifest),
+            format!("{key} naming {expected}"),
+            Some(format!("{}: {}", p.display(), found.unwrap_or_default())),
+        )),
+        Err(e) => Err(e),
+    }
+}
+
 /// The files of a van-log drive directory, as [`import_drive`] resolves them.
 struct Resolved {
     /// drive.toml, when present, with its path.
@@ -77,13 +98,7 @@ fn resolve(dir: &Path) -> Result<Resolved> {
         match given {
             Some(p) => {
                 let p = rel(dir, p);
-                if !p.is_file() {
-                    return Err(Error::parse(
-                        trasse_core::Location::file(&manifest_path),
-                        format!("[files] {kind} naming an existing file"),
-                        Some(p.display().to_string()),
-                    ));
-                }
+                named_input(&manifest_path, &format!("[files] {kind}"), &p, InputKind::Log)?;
                 *files.slot(kind) = Some(p);
             }
             None => {
@@ -100,7 +115,11 @@ fn resolve(dir: &Path) -> Result<Resolved> {
         ));
     }
     let van_path = match &m.drive.van {
-        Some(p) => Some(rel(dir, p)),
+        Some(p) => {
+            let p = rel(dir, p);
+            named_input(&manifest_path, "[drive] van", &p, InputKind::Settings)?;
+            Some(p)
+        }
         None => Some(dir.join("van.toml")).filter(|p| p.is_file()),
     };
     Ok(Resolved { manifest: manifest.map(|m| (manifest_path, m)), files, van_path })
@@ -141,11 +160,19 @@ pub fn import_drive(dir: &Path, options: &ImportOptions) -> Result<ImportedDrive
         return import_comma(dir, options);
     }
     let Resolved { manifest, files, van_path } = resolve(dir)?;
+    let manifest_checked = manifest.clone();
     let manifest = manifest.map(|(_, m)| m);
     let m = manifest.clone().unwrap_or_default();
     let mut warnings = Vec::new();
+    if let Some((p, m)) = &manifest_checked {
+        warnings.extend(crate::plausible::check_drive(m, p)?);
+    }
     let van = match &van_path {
-        Some(p) => read_van(p)?,
+        Some(p) => {
+            let van = read_van(p)?;
+            warnings.extend(crate::plausible::check_van(&van, p)?);
+            van
+        }
         None => {
             warnings
                 .push("no van.toml: the nominal profile of the drive-format contract is used".to_string());
@@ -175,6 +202,9 @@ pub fn import_drive(dir: &Path, options: &ImportOptions) -> Result<ImportedDrive
     if let Some(p) = &files.abs {
         let (recs, st) = parse_abs(&read(p)?, p, o, van.abs.counter_modulus)?;
         let pulses = unwrap_counters(&recs, van.abs.counter_modulus)?;
+        let max_counter = recs.iter().flat_map(|r| r.counters).max().map_or(0, u64::from);
+        let wraps = pulses.wraps.iter().sum();
+        warnings.extend(crate::plausible::counter_warnings(max_counter, wraps, van.abs.counter_modulus, p));
         let mut sd = StreamDiagnostics::from_times(Some(p), &st, recs.iter().map(|r| r.time_s));
         let w = pulses.wraps;
         sd.counter_wraps = Some(WheelCounts { fr: w[0], fl: w[1], br: w[2], bl: w[3] });
@@ -290,6 +320,10 @@ fn is_binary_imu(path: &Path, data: &[u8]) -> bool {
         .unwrap_or_else(|| data.iter().take(512).any(|&b| b < 0x20 && !matches!(b, b'\t' | b'\r' | b'\n')))
 }
 
+/// RMS residual of the PC→GPS clock fit on the channel drive.toml names above which,
+/// with the other channel fitting ten times better, the channel is wrong: an error.
+const WRONG_CHANNEL_RMS_S: f64 = 0.01;
+
 fn synchronise(m: &DriveManifest, s: &DriveStreams, warnings: &mut Vec<String>) -> Result<Option<TimeFit>> {
     let channel = m.sync.pos_event_channel;
     let chans = [s.pos_events.channel_1.as_slice(), s.pos_events.channel_2.as_slice()];
@@ -313,7 +347,49 @@ fn synchronise(m: &DriveManifest, s: &DriveStreams, warnings: &mut Vec<String>) 
         }
         return Ok(None);
     }
-    match fit_from_events(&s.imu_events_pc_s, chans, channel) {
+    let fitted = fit_from_events(&s.imu_events_pc_s, chans, channel);
+    // The channel named in drive.toml against the other one: pulses wired to channel 1
+    // with `pos_event_channel = 2` pair badly or not at all.
+    if let Some(c @ (1 | 2)) = channel {
+        let o = 3 - c;
+        let other = Some(chans[usize::from(o) - 1])
+            .filter(|ev| !ev.is_empty())
+            .and_then(|_| fit_from_events(&s.imu_events_pc_s, chans, Some(o)).ok());
+        let rms = |f: &TimeFit| f.residual_rms_s.unwrap_or(f64::INFINITY);
+        match (&fitted, other) {
+            (Err(e), Some(of)) => {
+                return Err(Error::invalid(
+                    "drive.toml [sync] pos_event_channel",
+                    format!(
+                        "= {c}, but the IMU sync pulses do not fit channel {c} ({e}); they fit channel {o} \
+                         with {:.6} s RMS: set pos_event_channel = {o}",
+                        rms(&of)
+                    ),
+                ))
+            }
+            // A clock fit 10 ms off misplaces the IMU by 0.2 m at 80 km/h; the right
+            // channel fits to microseconds.
+            (Ok(f), Some(of)) if rms(f) > WRONG_CHANNEL_RMS_S && rms(f) > 10.0 * rms(&of) => {
+                return Err(Error::invalid(
+                    "drive.toml [sync] pos_event_channel",
+                    format!(
+                        "= {c}: the IMU sync pulses fit channel {c} with {:.6} s RMS but channel {o} with {:.6} \
+                         s: set pos_event_channel = {o}",
+                        rms(f),
+                        rms(&of)
+                    ),
+                ))
+            }
+            (Ok(f), Some(of)) if rms(f) > 1e-3 && rms(f) > 10.0 * rms(&of) => warnings.push(format!(
+                "drive.toml [sync] pos_event_channel = {c}: the IMU sync pulses fit channel {c} with {:.6} s \
+                 RMS but channel {o} with {:.6} s: is the channel wrong?",
+                rms(f),
+                rms(&of)
+            )),
+            _ => {}
+        }
+    }
+    match fitted {
         Ok(f) => Ok(Some(f)),
         Err(e) if s.imu.is_empty() => {
             warnings.push(format!("sync pulses could not be fitted: {e}"));

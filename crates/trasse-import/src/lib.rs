@@ -29,6 +29,7 @@ pub mod motion_bin;
 pub mod motion_txt;
 pub mod mpevent;
 pub mod nmea;
+pub mod plausible;
 pub mod posevent;
 pub mod sbet;
 pub mod sync;

@@ -5,7 +5,7 @@
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 use trasse_core::error::{Error, Location, Result};
-use trasse_core::van::{VanProfile, WheelValues};
+use trasse_core::van::VanProfile;
 
 /// `drive.toml`.
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
@@ -93,7 +93,7 @@ fn toml_error(path: &Path, text: &str, err: &toml::de::Error, what: &str) -> Err
 }
 
 fn read_text(path: &Path) -> Result<String> {
-    let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
+    let bytes = trasse_core::input::read_input(path, trasse_core::input::InputKind::Settings)?;
     let text = String::from_utf8(bytes).map_err(|e| {
         Error::parse(Location::byte(path, e.utf8_error().valid_up_to() as u64), "UTF-8 text", None)
     })?;
@@ -116,6 +116,7 @@ pub fn parse_manifest(text: &str, path: &Path) -> Result<DriveManifest> {
             return Err(Error::parse(Location::file(path), format!("[sync] {key} a finite number"), None));
         }
     }
+    crate::plausible::check_drive(&m, path)?;
     Ok(m)
 }
 
@@ -131,36 +132,9 @@ pub fn parse_van(text: &str, path: &Path) -> Result<VanProfile> {
     let bad = |key: &str, expected: &str, found: String| {
         Error::parse(Location::file(path), format!("{key} {expected}"), Some(found))
     };
-    let positive = |key: &str, x: f64| {
-        if x.is_finite() && x > 0.0 {
-            Ok(())
-        } else {
-            Err(bad(key, "a positive number", x.to_string()))
-        }
-    };
-    positive("vehicle.track_width_m", v.vehicle.track_width_m)?;
-    positive("vehicle.wheelbase_m", v.vehicle.wheelbase_m)?;
-    let wheels = |prefix: &str, w: &WheelValues| -> Result<()> {
-        for (name, x) in ["fr", "fl", "br", "bl"].into_iter().zip(w.to_array()) {
-            positive(&format!("abs.{prefix}.{name}"), x)?;
-        }
-        Ok(())
-    };
-    wheels("scale_factor_m_per_pulse", &v.abs.scale_factor_m_per_pulse)?;
-    if let Some(s) = &v.abs.scale_factor_sigma_m_per_pulse {
-        wheels("scale_factor_sigma_m_per_pulse", s)?;
-    }
-    let t = v.abs.threshold_speed_mps;
-    if !(t.is_finite() && t >= 0.0) {
-        return Err(bad("abs.threshold_speed_mps", "a number ≥ 0", t.to_string()));
-    }
-    if !(2..=1u64 << 32).contains(&v.abs.counter_modulus) {
-        return Err(bad(
-            "abs.counter_modulus",
-            "between 2 and 4294967296",
-            v.abs.counter_modulus.to_string(),
-        ));
-    }
+    // Every number against its plausible range (crate::plausible); the warnings for
+    // merely unusual values are collected again by the drive import.
+    crate::plausible::check_van(&v, path)?;
     for (key, s) in [("imu.gyro_sign", v.imu.gyro_sign), ("imu.accel_sign", v.imu.accel_sign)] {
         if s != 1 && s != -1 {
             return Err(bad(key, "1 or -1", s.to_string()));
@@ -240,7 +214,10 @@ accel_sign = 1                  # +1: positive ax = forward acceleration
     #[test]
     fn van_ranges_are_checked_by_key() {
         let e = parse_van(&SPEC_VAN.replace("fl = 0.03684", "fl = -1.0"), Path::new("van.toml")).unwrap_err();
-        assert!(e.to_string().contains("abs.scale_factor_m_per_pulse.fl a positive number"), "{e}");
+        assert!(
+            e.to_string().contains("abs.scale_factor_m_per_pulse.fl between 0.001 and 1 m/pulse, found -1"),
+            "{e}"
+        );
         let e = parse_van(&SPEC_VAN.replace("gyro_sign = 1", "gyro_sign = 2"), Path::new("van.toml"))
             .unwrap_err();
         assert!(e.to_string().contains("imu.gyro_sign 1 or -1"), "{e}");

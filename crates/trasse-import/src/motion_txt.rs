@@ -28,13 +28,15 @@ pub fn parse_motion_txt(
     options: &ImportOptions,
 ) -> Result<(Vec<ImuSample>, ParseStats)> {
     let parse = |line: &[u8]| {
-        floats::<8>(line, &WHAT).map(|v| ImuSample {
-            pc_time_s: v[0],
-            time_s: f64::NAN,
-            rate_deg_s: [v[1], v[2], v[3]],
-            accel_mps2: [v[4], v[5], v[6]],
-            temp_c: v[7],
-        })
+        floats::<8>(line, &WHAT).and_then(|v| crate::text::check_pc_time(v[0], line, WHAT[0]).map(|_| v)).map(
+            |v| ImuSample {
+                pc_time_s: v[0],
+                time_s: f64::NAN,
+                rate_deg_s: [v[1], v[2], v[3]],
+                accel_mps2: [v[4], v[5], v[6]],
+                temp_c: v[7],
+            },
+        )
     };
     // A record line is ~70 bytes; reserving avoids regrowth on large files.
     parse_lines(data, path, options, 64, "IMU record (8 columns: t wx wy wz ax ay az temp)", parse, |s| {

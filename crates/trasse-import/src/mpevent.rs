@@ -10,7 +10,9 @@ use trasse_core::registry::{ImportOptions, ImportReport, Imported, Importer};
 
 /// Parses an `MPEVENT*.TXT` file held in memory: the PC times in s.
 pub fn parse_mpevent(data: &[u8], path: &Path, options: &ImportOptions) -> Result<(Vec<f64>, ParseStats)> {
-    let parse = |line: &[u8]| floats::<1>(line, &["PC time of a sync pulse in seconds"]).map(|[t]| t);
+    const WHAT: &str = "PC time of a sync pulse in seconds";
+    let parse =
+        |line: &[u8]| floats::<1>(line, &[WHAT]).and_then(|[t]| crate::text::check_pc_time(t, line, WHAT));
     parse_lines(data, path, options, 8, "sync pulse time", parse, |t| *t)
 }
 

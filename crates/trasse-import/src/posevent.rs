@@ -3,7 +3,7 @@
 //! event number of channel 1 and of channel 2; `- -` marks a channel with no more events.
 
 use crate::discover::pattern_matches;
-use crate::text::{f64_field, is_comment, read_file, split_exact, u64_field, Bad, Ctx, Lines, ParseStats};
+use crate::text::{is_comment, read_file, split_exact, u64_field, Bad, Ctx, Lines, ParseStats};
 use std::path::Path;
 use trasse_core::error::Result;
 use trasse_core::registry::{ImportOptions, ImportReport, Imported, Importer};
@@ -106,7 +106,7 @@ fn parse_line(line: &[u8]) -> std::result::Result<[Option<PosEvent>; 2], Bad> {
                 ))
             }
             _ => {
-                let time_s = f64_field(t, "event GPS time of week in seconds")?;
+                let time_s = crate::text::gps_time_field(t, "event GPS time of week in seconds")?;
                 let number = u64_field(n, "running event number, an integer from 1")?;
                 if number == 0 {
                     return Err(Bad::new("running event number, an integer from 1", Some(n)));

@@ -57,16 +57,22 @@ fn parse_records(
             sum += *x * 0.0;
         }
         // `x·0` is 0 for finite x and NaN for NaN/∞, so one test covers all 17 fields.
-        if sum.is_nan() || !plausible(&v) {
+        let (h0, h1) = crate::text::HEIGHT_RANGE_M;
+        let t_max = crate::text::MAX_GPS_TIME_S;
+        let in_range = (0.0..=t_max).contains(&v[0]) && (h0..=h1).contains(&v[3]);
+        if sum.is_nan() || !plausible(&v) || !in_range {
             let field = v.iter().position(|x| !x.is_finite());
             let found = match field {
                 Some(k) => format!("{} = {}", FIELDS[k], v[k]),
+                None if !in_range => format!("time {} s, alt {} m", v[0], v[3]),
                 None => format!("lat {} rad, lon {} rad", v[1], v[2]),
             };
             bad_record(
                 path,
                 at,
-                "finite values, |lat| ≤ π/2 and |lon| ≤ 2π rad".into(),
+                format!(
+                    "finite values, |lat| ≤ π/2 and |lon| ≤ 2π rad, time 0 … {t_max} s, alt {h0} … {h1} m"
+                ),
                 found,
                 options.lenient,
                 stats,

@@ -298,6 +298,46 @@ pub(crate) fn f64_field(tok: &[u8], what: &'static str) -> std::result::Result<f
     }
 }
 
+/// Largest GPS time of week read, s: two weeks, for a drive whose logger counts on past
+/// the week's end instead of wrapping. 1e308 is finite but no time (it made the export
+/// fail after four files were written).
+pub const MAX_GPS_TIME_S: f64 = 1_209_600.0;
+
+/// Largest |PC time| read, s: seconds since 1970 run to 1e10 in the year 2286.
+pub const MAX_PC_TIME_S: f64 = 1e10;
+
+/// Heights read, m: the Dead Sea shore to above any road (and GNSS noise around it).
+pub const HEIGHT_RANGE_M: (f64, f64) = (-1_000.0, 10_000.0);
+
+/// A GPS time of week, `0 ≤ t ≤` [`MAX_GPS_TIME_S`] (`what` names the column).
+pub(crate) fn gps_time_field(tok: &[u8], what: &'static str) -> std::result::Result<f64, Bad> {
+    let v = f64_field(tok, what)?;
+    if (0.0..=MAX_GPS_TIME_S).contains(&v) {
+        Ok(v)
+    } else {
+        Err(Bad::new(format!("{what} within 0 … {MAX_GPS_TIME_S} s"), Some(tok)))
+    }
+}
+
+/// A PC clock time, `|t| ≤` [`MAX_PC_TIME_S`].
+pub(crate) fn check_pc_time(v: f64, tok: &[u8], what: &'static str) -> std::result::Result<f64, Bad> {
+    if v.abs() <= MAX_PC_TIME_S {
+        Ok(v)
+    } else {
+        Err(Bad::new(format!("{what} within ±{MAX_PC_TIME_S} s"), Some(tok)))
+    }
+}
+
+/// `Ok` for a height within [`HEIGHT_RANGE_M`] (or NaN: not given).
+pub(crate) fn check_height(v: f64, what: &str) -> std::result::Result<f64, String> {
+    let (lo, hi) = HEIGHT_RANGE_M;
+    if v.is_nan() || (lo..=hi).contains(&v) {
+        Ok(v)
+    } else {
+        Err(format!("{what} within {lo} … {hi} m"))
+    }
+}
+
 /// Exactly `N` whitespace-separated finite numbers, parsed in one pass over the line
 /// (the hot path of the ASCII IMU reader); `what[k]` names column `k` in errors.
 #[inline]
@@ -362,9 +402,10 @@ pub(crate) fn u64_field(tok: &[u8], what: &'static str) -> std::result::Result<u
     Ok(v)
 }
 
-/// The whole file in memory; the I/O error names the file.
+/// The whole log file in memory: a regular file within the log size limit
+/// ([`trasse_core::input`]); errors name the file.
 pub(crate) fn read_file(path: &Path) -> Result<Vec<u8>> {
-    std::fs::read(path).map_err(|e| Error::io(path, e))
+    trasse_core::input::read_input(path, trasse_core::input::InputKind::Log)
 }
 
 #[cfg(test)]

@@ -180,7 +180,7 @@ fn parse_row(
         }
         let v = crate::text::f64_field(f, COL_WHAT[col as usize])?;
         match col {
-            Col::Time => e.time_s = v,
+            Col::Time => e.time_s = crate::text::gps_time_field(f, COL_WHAT[col as usize])?,
             Col::X if !geographic => e.easting_m = v,
             Col::Y if !geographic => e.northing_m = v,
             Col::Lat if geographic => {

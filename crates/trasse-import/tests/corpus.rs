@@ -48,6 +48,9 @@ fn every_corpus_file_is_rejected_counted_or_accepted_as_named() {
     let mut checked = 0;
     for dir in dirs {
         let kind = dir.file_name().unwrap().to_str().unwrap().to_string();
+        if kind == "landxml" {
+            continue; // read by trasse-export-landxml's tests/corpus.rs
+        }
         let mut files: Vec<_> = std::fs::read_dir(&dir).unwrap().map(|e| e.unwrap().path()).collect();
         files.sort();
         for f in files {

@@ -15,8 +15,9 @@ upserts each into the GeoPackage --db in its own transaction. A drive whose inpu
 drive.toml and van profile it reads; SHA-256) and settings equal those recorded in the database's drives \
 table, and whose files are all in DIR, is skipped. \
 A failing drive never stops the others. An interrupted run leaves the database as of the last committed \
-drive; run again to finish. Writes the run summary to DIR/batch-summary.json (or --summary) and exits 1 \
-when any drive failed.\n\nExample:\n  trasse batch drives/ --out network/ --jobs 2"
+drive; run again to finish. Writes the run summary to DIR/batch-summary-<time>-<pid>.json and its copy DIR/batch-summary.json (or to \
+--summary) and exits 1 when any drive failed. Concurrent runs on one --db take turns on it (DIR/.<db>.lock); \
+temporary files of killed runs are removed. --jobs is capped at 8 per CPU.\n\nExample:\n  trasse batch drives/ --out network/ --jobs 2"
 )]
 pub struct Args {
     /// Directory searched (recursively) for drives
@@ -38,7 +39,8 @@ pub struct Args {
     /// Convert every drive, changed or not
     #[arg(long)]
     pub force: bool,
-    /// Where to write the JSON run summary (default DIR/batch-summary.json)
+    /// Where to write the JSON run summary (default DIR/batch-summary-<time>-<pid>.json,
+    /// copied to DIR/batch-summary.json)
     #[arg(long, value_name = "FILE")]
     pub summary: Option<PathBuf>,
     /// Print the JSON run summary on stdout instead of one line per drive
@@ -59,6 +61,16 @@ pub struct DrivesFailed {
     pub drives: usize,
     /// The summary file.
     pub summary: String,
+}
+
+/// More worker threads per CPU than this only wait on each other: `--jobs` is capped.
+const MAX_JOBS_PER_CPU: usize = 8;
+
+/// `batch-summary-<UTC yyyymmddThhmmssZ>-<pid>.json`: a name no other run shares.
+fn run_summary_name() -> String {
+    let now = std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map_or(0, |d| d.as_secs());
+    let (date, time) = trasse_core::calendar::utc_date_time(now as i64);
+    format!("batch-summary-{}T{}Z-{}.json", date.replace('-', ""), time.replace(':', ""), std::process::id())
 }
 
 fn line(r: &DriveResult) -> String {
@@ -88,7 +100,18 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
     let settings = args.settings.to_settings()?;
     let formats: Vec<String> = args.format.iter().filter(|f| f.as_str() != "gpkg").cloned().collect();
     trasse_cli::pipeline::check_formats(&trasse_cli::registry::build(), &formats).map_err(BadInput)?;
-    let jobs = args.jobs.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+    let cpus = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let max_jobs = MAX_JOBS_PER_CPU * cpus;
+    let jobs = match args.jobs {
+        Some(j) if j > max_jobs => {
+            eprintln!(
+                "warning: --jobs {j} is more than {MAX_JOBS_PER_CPU} per CPU ({cpus} CPUs): {max_jobs} jobs are used"
+            );
+            max_jobs
+        }
+        Some(j) => j,
+        None => cpus,
+    };
     let options = BatchOptions {
         root: args.root.clone(),
         out_dir: args.out.clone(),
@@ -109,8 +132,21 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
     })
     .map_err(|e| anyhow::anyhow!("batch {}: {e}", args.root.display()))?;
     bar.finish_and_clear();
-    let path = args.summary.clone().unwrap_or_else(|| args.out.join("batch-summary.json"));
     let text = serde_json::to_string_pretty(&summary)? + "\n";
+    let path = match &args.summary {
+        Some(p) => p.clone(),
+        None => {
+            // Each run's own summary, so that concurrent or later runs into the same DIR
+            // keep every one; batch-summary.json is a copy of the latest.
+            let own = args.out.join(run_summary_name());
+            trasse_core::atomic::write_bytes_atomically(&own, text.as_bytes())?;
+            trasse_core::atomic::write_bytes_atomically(
+                &args.out.join("batch-summary.json"),
+                text.as_bytes(),
+            )?;
+            own
+        }
+    };
     trasse_core::atomic::write_bytes_atomically(&path, text.as_bytes())?;
     if args.json {
         print!("{text}");

@@ -45,12 +45,24 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
 /// Reads one alignment from LandXML (the one named `name`, or the file's only one;
 /// warnings go to stderr) or from JSON (a core model, or a `truth.json`).
 pub fn read_alignment(path: &Path, name: Option<&str>) -> anyhow::Result<Alignment> {
-    if !path.is_file() {
-        return Err(BadInput(format!("{}: no such file", path.display())).into());
+    // A directory, a device or a file beyond the size limit is named as such.
+    match trasse_core::input::check_input(path, trasse_core::input::InputKind::Alignment) {
+        Err(trasse_core::Error::Io { source, .. }) if source.kind() == std::io::ErrorKind::NotFound => {
+            return Err(BadInput(format!("{}: no such file", path.display())).into());
+        }
+        Err(e) => return Err(e.into()),
+        Ok(_) => {}
     }
     let is_json = path.extension().is_some_and(|e| e.eq_ignore_ascii_case("json"));
     let alignments = if is_json {
-        let text = std::fs::read_to_string(path).map_err(|e| trasse_core::Error::io(path, e))?;
+        let bytes = trasse_core::input::read_input(path, trasse_core::input::InputKind::Alignment)?;
+        let text = String::from_utf8(bytes).map_err(|e| {
+            trasse_core::Error::parse(
+                trasse_core::Location::byte(path, e.utf8_error().valid_up_to() as u64),
+                "UTF-8 JSON text",
+                None,
+            )
+        })?;
         vec![alignment_from_json(&text).with_context(|| format!("reading {}", path.display()))?]
     } else {
         let (alignments, report) = trasse_export_landxml::read_file_with_report(path)?;
@@ -72,6 +84,11 @@ pub fn read_alignment(path: &Path, name: Option<&str>) -> anyhow::Result<Alignme
             ))
             .into());
         }
+    }
+    // A JSON model is checked as the LandXML reader checks each element: nothing that
+    // would make the comparison's work unbounded.
+    for a in &alignments {
+        a.check_extent().with_context(|| format!("reading {}", path.display()))?;
     }
     match alignments.len() {
         0 => Err(BadInput(format!("{}: no alignment with horizontal elements", path.display())).into()),

@@ -15,7 +15,8 @@ fn hex(bytes: &[u8]) -> String {
 
 /// SHA-256 and size of one file, read in 1 MiB blocks.
 pub fn hash_file(path: &Path) -> Result<(String, u64)> {
-    let mut f = std::fs::File::open(path).map_err(|e| Error::io(path, e))?;
+    // Only regular files: hashing `/dev/zero` would never end.
+    let (mut f, _) = trasse_core::input::open_input(path, trasse_core::input::InputKind::Log)?;
     let mut h = Sha256::new();
     let mut buf = vec![0u8; 1 << 20];
     let mut size = 0u64;

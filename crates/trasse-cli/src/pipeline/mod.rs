@@ -245,6 +245,8 @@ fn import(
         trasse_import::import_drive(dir, &ImportOptions { lenient: settings.lenient }).map_err(&fail)?;
     if let Some(v) = &settings.van {
         let van = trasse_import::manifest::read_van(v).map_err(&fail)?;
+        let unusual = trasse_import::plausible::check_van(&van, v).map_err(&fail)?;
+        imported.diagnostics.warnings.extend(unusual);
         // The importer applied the drive's IMU signs; undo them and apply the override's (±1 each).
         let gyro = f64::from(imported.van.imu.gyro_sign * van.imu.gyro_sign);
         let accel = f64::from(imported.van.imu.accel_sign * van.imu.accel_sign);
@@ -333,9 +335,12 @@ pub struct Written {
     pub bytes: u64,
 }
 
-/// The output path of `format` for a drive: `DIR/<id>.<extension>`.
+/// The output path of `format` for a drive: `DIR/<stem>.<extension>`, the stem being the
+/// drive id made safe as a file name ([`trasse_core::naming::file_stem`]); `None` for an
+/// unknown format or a name that would not lie inside `DIR`.
 pub fn output_path(registry: &Registry, format: &str, out_dir: &Path, drive_id: &str) -> Option<PathBuf> {
-    registry.exporter(format).map(|e| out_dir.join(format!("{drive_id}.{}", e.extension())))
+    let e = registry.exporter(format)?;
+    trasse_core::naming::output_file(out_dir, drive_id, e.extension()).ok()
 }
 
 /// Checks that every requested format is a registered exporter; the unknown one's name
@@ -350,7 +355,8 @@ pub fn check_formats(registry: &Registry, formats: &[String]) -> Result<(), Stri
     Ok(())
 }
 
-/// Writes `formats` of the drive into `out_dir`, side by side (each file atomically);
+/// Writes `formats` of the drive into `out_dir` (as `<stem>.<extension>`, see
+/// [`output_path`]), side by side (each file atomically);
 /// `progress` is called with each format as it starts. Formats must have passed
 /// [`check_formats`]. On failure the error is the first failed format's, in the order given.
 pub fn export_drive(
@@ -368,7 +374,9 @@ pub fn export_drive(
         .map(|f| {
             progress(f);
             let exporter = registry.exporter(f).expect("formats checked before");
-            let path = out_dir.join(format!("{}.{}", p.drive_id, exporter.extension()));
+            // The id comes from the drive folder: it names the files but never chooses their folder.
+            let path =
+                trasse_core::naming::output_file(out_dir, &p.drive_id, exporter.extension()).map_err(fail)?;
             exporter.export(&input, &path).map_err(fail)?;
             let bytes = std::fs::metadata(&path).map(|m| m.len()).unwrap_or(0);
             Ok(Written { format: f.clone(), path, bytes })

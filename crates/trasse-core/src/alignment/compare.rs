@@ -19,6 +19,10 @@ use std::collections::HashMap;
 /// Default spacing of the lateral-offset samples, m.
 pub const DEFAULT_SPACING_M: f64 = 1.0;
 
+/// Most lateral-offset samples of one comparison: longer alignments are sampled more
+/// coarsely (the spacing used is in [`LateralOffset::spacing_m`]); 2 000 km at 1 m.
+pub const MAX_LATERAL_SAMPLES: f64 = 2e6;
+
 /// The result of [`compare`].
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Comparison {
@@ -137,6 +141,8 @@ pub fn compare(design: &Alignment, other: &Alignment) -> Comparison {
 /// [`compare`] with another lateral sample spacing, m (> 0).
 pub fn compare_with_spacing(design: &Alignment, other: &Alignment, spacing_m: f64) -> Comparison {
     let spacing_m = if spacing_m > 0.0 && spacing_m.is_finite() { spacing_m } else { DEFAULT_SPACING_M };
+    // Bounded work whatever the lengths: at most MAX_LATERAL_SAMPLES samples.
+    let spacing_m = spacing_m.max(other.length_m() / MAX_LATERAL_SAMPLES);
     let projector = Projector::new(design);
     let design_sta = design.element_stations_m();
     let design_iv: Vec<(f64, f64)> =

@@ -150,7 +150,49 @@ pub struct Alignment {
     pub profile: Option<Profile>,
 }
 
+/// Longest element any road has, m: reading refuses longer ones before any work is
+/// sized by them (a 1e9 m spiral once made `compare` allocate 48 GB).
+pub const MAX_ELEMENT_LENGTH_M: f64 = 100_000.0;
+
+/// Largest arc radius read, m (the real BC001 design has a 94 km one; beyond 1000 km an
+/// arc is a line).
+pub const MAX_RADIUS_M: f64 = 1_000_000.0;
+
+/// Largest |easting| or |northing| read, m: projected coordinates on Earth, false
+/// eastings and zone prefixes included, stay well within it.
+pub const MAX_COORDINATE_M: f64 = 1e8;
+
+/// Most elements in one alignment read from a file.
+pub const MAX_ELEMENTS: usize = 1_000_000;
+
 impl Alignment {
+    /// Checks what no road has: an element longer than [`MAX_ELEMENT_LENGTH_M`], an arc
+    /// radius beyond [`MAX_RADIUS_M`], a start point beyond [`MAX_COORDINATE_M`], more
+    /// than [`MAX_ELEMENTS`] elements. Readers of alignments from files call it before
+    /// anything samples the alignment; the error names the element (1-based).
+    pub fn check_extent(&self) -> Result<()> {
+        if self.elements.len() > MAX_ELEMENTS {
+            return Err(Error::invalid(
+                format!("alignment {:?}", self.name),
+                format!("{} elements, more than {MAX_ELEMENTS}", self.elements.len()),
+            ));
+        }
+        if !(self.sta_start_m.is_finite() && self.sta_start_m.abs() <= MAX_COORDINATE_M) {
+            return Err(Error::invalid(
+                format!("alignment {:?}", self.name),
+                format!("start station {} m beyond ±{MAX_COORDINATE_M} m", self.sta_start_m),
+            ));
+        }
+        for (i, e) in self.elements.iter().enumerate() {
+            let what = || format!("alignment {:?} element {} ({:?})", self.name, i + 1, e.kind);
+            if let Some(why) = extent_problem(e.length_m, e.radius_m(), e.start.easting_m, e.start.northing_m)
+            {
+                return Err(Error::invalid(what(), why));
+            }
+        }
+        Ok(())
+    }
+
     /// Builds a G1-continuous chain: every element starts at the end pose of the one before.
     pub fn from_chain(
         name: impl Into<String>,
@@ -334,6 +376,31 @@ impl Alignment {
             )
         })
     }
+}
+
+/// What is wrong with an element of `length_m`, arc `radius_m`, starting at
+/// (`easting_m`, `northing_m`), against the limits of [`Alignment::check_extent`];
+/// `None` when nothing is.
+pub fn extent_problem(
+    length_m: f64,
+    radius_m: Option<f64>,
+    easting_m: f64,
+    northing_m: f64,
+) -> Option<String> {
+    if !(length_m.is_finite() && length_m <= MAX_ELEMENT_LENGTH_M) {
+        return Some(format!(
+            "length {length_m} m, more than {MAX_ELEMENT_LENGTH_M} m (no road element is longer)"
+        ));
+    }
+    if let Some(r) = radius_m.filter(|r| !(r.is_finite() && r.abs() <= MAX_RADIUS_M)) {
+        return Some(format!("radius {r} m, more than {MAX_RADIUS_M} m"));
+    }
+    if !(easting_m.abs() <= MAX_COORDINATE_M && northing_m.abs() <= MAX_COORDINATE_M) {
+        return Some(format!(
+            "start point ({easting_m}, {northing_m}) beyond ±{MAX_COORDINATE_M} m (no CRS has such coordinates)"
+        ));
+    }
+    None
 }
 
 /// An [`Alignment`] and the start station of each of its elements: [`Alignment::locate`],

@@ -28,7 +28,7 @@ fn bad(path: &Path, expected: impl Into<String>, found: Option<String>) -> Error
 
 /// Reads a float64 `.npy` file.
 pub fn read_f64(path: &Path) -> Result<Array2> {
-    let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
+    let bytes = trasse_core::input::read_input(path, trasse_core::input::InputKind::Log)?;
     parse_f64(&bytes, path)
 }
 

@@ -132,6 +132,9 @@ fn gga(f: &[&[u8]]) -> Result<Gga, Problem> {
         return Err(malformed("GGA latitude and longitude for a fix with quality > 0", f[6]));
     }
     let alt_m = opt_num(f[9], "GGA altitude in metres")?;
+    if crate::text::check_height(alt_m, "").is_err() {
+        return Err(malformed("GGA altitude within -1000 … 10000 m", f[9]));
+    }
     let geoid_sep_m = match f.get(11) {
         Some(s) if !s.is_empty() => Some(num(s, "GGA geoid separation in metres")?),
         _ => None,
