@@ -271,10 +271,23 @@ pub fn import_drive(dir: &Path, options: &ImportOptions) -> Result<ImportedDrive
     let fit = synchronise(&m, &s, &mut warnings)?;
     if let Some(f) = &fit {
         f.apply(&mut s.imu);
-        if let Some(w) = s.imu.windows(2).position(|w| w[1].time_s <= w[0].time_s) {
+        if let Some(w) = s
+            .imu
+            .windows(2)
+            .position(|w| w[1].time_s.partial_cmp(&w[0].time_s) != Some(std::cmp::Ordering::Greater))
+        {
+            let file = files.imu.as_ref().map_or_else(|| "the IMU log".into(), |p| p.display().to_string());
             return Err(Error::invalid(
                 "IMU time fit",
-                format!("GPS times do not increase at sample {} (the clock model folds over)", w + 1),
+                format!(
+                    "{file}: GPS times do not increase at sample {} (PC time {} s, GPS {} s after {} s): the \
+                     clock model of the sync pulses ({}) or drive.toml [sync] folds over",
+                    w + 2,
+                    s.imu[w + 1].pc_time_s,
+                    s.imu[w + 1].time_s,
+                    s.imu[w].time_s,
+                    files.imu_events.as_ref().map_or_else(|| "none".into(), |p| p.display().to_string()),
+                ),
             ));
         }
     }
