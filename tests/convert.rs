@@ -52,10 +52,43 @@ fn converts_a_simulated_drive_to_every_output() {
     let id = summary["drive_id"].as_str().unwrap();
     assert_eq!(id, "sim-short-seed3");
     let names = names_in(&out_dir);
-    let expected: Vec<String> =
-        ["adas.csv", "gdf.csv", "gpkg", "report.html", "xml"].iter().map(|e| format!("{id}.{e}")).collect();
-    assert_eq!(names, expected, "exactly the five outputs, no temporary files");
-    assert_eq!(summary["outputs"].as_array().unwrap().len(), 5);
+    let expected: Vec<String> = ["README.txt", "adas.csv", "gdf.csv", "gpkg", "report.html", "xml"]
+        .iter()
+        .map(|e| format!("{id}.{e}"))
+        .collect();
+    assert_eq!(names, expected, "exactly the five outputs and their README, no temporary files");
+    assert_eq!(summary["outputs"].as_array().unwrap().len(), 6);
+
+    // Heights are orthometric (the GGA's altitude above sea level, separation 48.0 m)
+    // and every output says so.
+    let read = |ext: &str| std::fs::read_to_string(out_dir.join(format!("{id}.{ext}"))).unwrap();
+    let xml = read("xml");
+    assert!(xml.contains("verticalDatum=\"orthometric: geoid of the GNSS receiver"), "LandXML");
+    assert!(read("adas.csv").lines().next().unwrap().ends_with(",elevation_orthometric_cm"), "ADAS header");
+    assert!(read("gdf.csv").contains(",EL,") && read("gdf.csv").contains(",m (orthometric),"), "GDF EL unit");
+    assert!(read("report.html").contains("orthometric heights above the geoid"), "report");
+    let readme = read("README.txt");
+    for needle in [
+        "Heights: orthometric",
+        "COUNTER-clockwise from grid north",
+        "TRUE (geodetic)",
+        "GRID distance",
+        "positive for a LEFT",
+        "- EL  elevation [m (orthometric)]",
+        "sigmaPosition_m",
+        "point scale factor",
+    ] {
+        assert!(readme.contains(needle), "README lacks {needle:?}:\n{readme}");
+    }
+    let truth: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(drive.join("truth.json")).unwrap()).unwrap();
+    let true_start_m = truth["alignment"]["profile"]["pvis"][0]["elevation_m"].as_f64().unwrap() - 48.0;
+    let pvi = xml.split("<PVI>").nth(1).unwrap().split('<').next().unwrap();
+    let start_m: f64 = pvi.split_whitespace().nth(1).unwrap().parse().unwrap();
+    assert!(
+        (start_m - true_start_m).abs() < 3.0,
+        "profile starts at {start_m} m, the truth at {true_start_m} m"
+    );
 
     // The LandXML reads back to an alignment as long as the recovered one (the writer may
     // split a clothoid through zero curvature in two spirals); the track is 1500 m.
@@ -81,6 +114,8 @@ fn converts_a_simulated_drive_to_every_output() {
         .unwrap();
     assert!(files.contains("AUTO1.DAT") && files.contains("sha256"), "{files}");
     assert!(settings.contains(summary["input_sha256"].as_str().unwrap()), "{settings}");
+    let datum: String = db.query_row("SELECT height_datum FROM drives", [], |r| r.get(0)).unwrap();
+    assert!(datum.starts_with("orthometric heights"), "{datum}");
 }
 
 #[test]
@@ -101,7 +136,7 @@ fn format_subset_and_quiet() {
     assert_eq!(out.status.code(), Some(0), "{}", String::from_utf8_lossy(&out.stderr));
     assert!(out.stdout.is_empty() && out.stderr.is_empty());
     let names = names_in(&out_dir);
-    assert_eq!(names, ["sim-short-seed1.report.html", "sim-short-seed1.xml"]);
+    assert_eq!(names, ["sim-short-seed1.README.txt", "sim-short-seed1.report.html", "sim-short-seed1.xml"]);
 }
 
 #[test]
@@ -111,7 +146,16 @@ fn bad_input_exits_2_and_writes_nothing() {
     let o = out_dir.to_str().unwrap();
     let missing = trasse(&["convert", "no/such/drive", "--out", o]);
     assert_eq!(missing.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&missing.stderr).contains("no/such/drive"));
+    let err = String::from_utf8_lossy(&missing.stderr);
+    assert!(err.contains("no/such/drive: does not exist"), "{err}");
+    assert!(missing.stdout.is_empty());
+    // With --json the error is a JSON object on stdout as well.
+    let json = trasse(&["convert", "no/such/drive", "--out", o, "--json"]);
+    assert_eq!(json.status.code(), Some(2));
+    let v: serde_json::Value = serde_json::from_slice(&json.stdout).expect("a JSON error on stdout");
+    assert_eq!(v["error"]["kind"], "bad_input");
+    assert_eq!(v["error"]["exit_code"], 2);
+    assert!(v["error"]["message"].as_str().unwrap().contains("does not exist"), "{v}");
 
     let bad = tmp.path().join("bad");
     std::fs::create_dir(&bad).unwrap();
@@ -127,18 +171,30 @@ fn bad_input_exits_2_and_writes_nothing() {
     assert!(String::from_utf8_lossy(&fmt.stderr).contains("unknown format \"nope\""));
     let crs = trasse(&["convert", b, "--out", o, "--crs", "EPSG:999999"]);
     assert_eq!(crs.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&crs.stderr);
+    assert!(err.contains("EPSG:999999: unknown"), "{err}");
+    let crs = trasse(&["convert", b, "--out", o, "--crs", "EPSG:9999"]);
+    assert!(String::from_utf8_lossy(&crs.stderr).contains("EPSG:9999: unknown"));
+    let crs = trasse(&["convert", b, "--out", o, "--crs", "UTM32"]);
+    assert!(String::from_utf8_lossy(&crs.stderr).contains("expected an EPSG code"));
     let van = trasse(&["convert", b, "--out", o, "--van", "no/van.toml"]);
     assert_eq!(van.status.code(), Some(2));
     assert!(!out_dir.exists() || std::fs::read_dir(&out_dir).unwrap().next().is_none(), "nothing written");
 }
 
+/// Every file in `dir` with its bytes, sorted by name.
+fn contents_of(dir: &Path) -> Vec<(String, Vec<u8>)> {
+    names_in(dir).into_iter().map(|n| (n.clone(), std::fs::read(dir.join(&n)).unwrap_or_default())).collect()
+}
+
 #[test]
-fn an_output_that_cannot_be_written_fails_alone() {
+fn an_output_that_cannot_be_written_fails_the_whole_run() {
     let tmp = tempfile::tempdir().unwrap();
     let drive = tmp.path().join("d");
     let out_dir = tmp.path().join("o");
     simulate(&drive, 2);
-    // A directory where the LandXML file should go: that format cannot be written.
+    // A directory where the LandXML file should go: that format cannot be written, and
+    // (all or nothing) neither is any other.
     std::fs::create_dir_all(out_dir.join("sim-short-seed2.xml")).unwrap();
     let out = trasse(&["convert", drive.to_str().unwrap(), "--out", out_dir.to_str().unwrap()]);
     assert_eq!(out.status.code(), Some(1), "an I/O failure, not bad input");
@@ -148,18 +204,33 @@ fn an_output_that_cannot_be_written_fails_alone() {
     let after = err.rsplit(".xml: ").next().unwrap().trim();
     let reason = after.split(": ").next().unwrap();
     assert_eq!(err.matches(reason).count(), 1, "{err}");
-    // The other formats are written whole, and nothing else is left behind.
-    let names = names_in(&out_dir);
-    let expected: Vec<String> = ["adas.csv", "gdf.csv", "gpkg", "report.html", "xml"]
-        .iter()
-        .map(|e| format!("sim-short-seed2.{e}"))
-        .collect();
-    assert_eq!(names, expected);
-    let db = rusqlite::Connection::open(out_dir.join("sim-short-seed2.gpkg")).unwrap();
-    let elements: i64 = db.query_row("SELECT count(*) FROM alignment_elements", [], |r| r.get(0)).unwrap();
-    assert!(elements >= 3, "{elements} elements");
-    let report = std::fs::read_to_string(out_dir.join("sim-short-seed2.report.html")).unwrap();
-    assert!(report.trim_end().ends_with("</html>"));
+    assert_eq!(names_in(&out_dir), ["sim-short-seed2.xml"], "no other output, no temporary file");
+}
+
+#[test]
+fn a_rerun_in_another_crs_leaves_the_earlier_outputs_byte_identical() {
+    let tmp = tempfile::tempdir().unwrap();
+    let drive = tmp.path().join("d");
+    let out_dir = tmp.path().join("o");
+    simulate(&drive, 5);
+    let (d, o) = (drive.to_str().unwrap(), out_dir.to_str().unwrap());
+    let first = trasse(&["convert", d, "--out", o, "--quiet"]);
+    assert_eq!(first.status.code(), Some(0), "{}", String::from_utf8_lossy(&first.stderr));
+    let before = contents_of(&out_dir);
+    assert_eq!(before.len(), 6, "{:?}", names_in(&out_dir));
+    // The GeoPackage holds EPSG:25832 layers: a drive in Gauss-Krüger zone 3 cannot go in.
+    let again = trasse(&["convert", d, "--out", o, "--crs", "EPSG:31467"]);
+    let err = String::from_utf8_lossy(&again.stderr);
+    assert_eq!(again.status.code(), Some(2), "{err}");
+    assert!(err.contains("sim-short-seed5.gpkg") && err.contains("srs_id 25832"), "{err}");
+    assert_eq!(contents_of(&out_dir), before, "every earlier output byte-identical, nothing added");
+    // Without the GeoPackage the same run goes through, every format in the new CRS.
+    let other =
+        trasse(&["convert", d, "--out", o, "--crs", "EPSG:31467", "--format", "landxml,gdf", "--quiet"]);
+    assert_eq!(other.status.code(), Some(0), "{}", String::from_utf8_lossy(&other.stderr));
+    let xml = std::fs::read_to_string(out_dir.join("sim-short-seed5.xml")).unwrap();
+    assert!(xml.contains("31467"), "the LandXML is in the new CRS");
+    assert_eq!(names_in(&out_dir).len(), 6, "no temporary file");
 }
 
 #[test]

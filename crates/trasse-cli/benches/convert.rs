@@ -69,7 +69,8 @@ fn stages(c: &mut Criterion) {
     });
     group.bench_function("accuracy vs SBET", |b| {
         b.iter(|| {
-            pipeline::summary::accuracy_vs_reference(&p.trajectory, &imported.streams).expect("accuracy")
+            pipeline::summary::accuracy_vs_reference(&p.trajectory, &imported.streams, "SBET")
+                .expect("accuracy")
         })
     });
     for f in DEFAULT_FORMATS {

@@ -88,7 +88,8 @@ fn main() {
     println!("georef    {t}");
     let geo = georeference(&imported.streams, &imported.van, &options).expect("georeferences");
     let t = best(n_for("accuracy"), || {
-        pipeline::summary::accuracy_vs_reference(&geo.trajectory, &imported.streams).expect("accuracy");
+        pipeline::summary::accuracy_vs_reference(&geo.trajectory, &imported.streams, "SBET")
+            .expect("accuracy");
     });
     println!("accuracy  {t} (after recovery, in no stage's time)");
     if only.as_deref().is_some_and(|o| ["checksums", "import", "georef", "accuracy"].contains(&o)) {

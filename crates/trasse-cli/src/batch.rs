@@ -231,10 +231,14 @@ fn one_drive(
         );
         return Err((id, why));
     }
+    // The rows are built in parallel; only writing them is serialised. A database the
+    // drive cannot go into (another CRS) refuses the drive before any of its files is written.
+    let rows = trasse_export_gpkg::prepare(&p.input()).map_err(|e| (id.clone(), crate::error_text(&e)))?;
+    trasse_export_gpkg::Srs::of(&p.input())
+        .and_then(|srs| trasse_export_gpkg::check_existing(&o.db, &srs))
+        .map_err(|e| (id.clone(), crate::error_text(&e)))?;
     let mut outputs = pipeline::export_drive(&p, registry, &o.formats, &o.out_dir, &|_| {})
         .map_err(|e| (id.clone(), crate::error_text(&e)))?;
-    // The rows are built in parallel; only writing them is serialised.
-    let rows = trasse_export_gpkg::prepare(&p.input()).map_err(|e| (id.clone(), crate::error_text(&e)))?;
     let waited = Instant::now();
     let (db_wait_s, db_write_s) = {
         let mut g = db.lock().unwrap_or_else(|p| p.into_inner());

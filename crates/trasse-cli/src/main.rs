@@ -54,6 +54,15 @@ enum Command {
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
+    // Commands whose --json puts their result on stdout put an error there too.
+    let json_stdout = match &cli.command {
+        Command::Convert(a) => a.json,
+        Command::Batch(a) => a.json,
+        Command::Inspect(a) => a.json,
+        Command::Compare(a) => a.json,
+        Command::Calibrate(a) => a.json,
+        _ => false,
+    };
     let result = match cli.command {
         Command::Formats => commands::formats::run(),
         Command::Convert(args) => commands::convert::run(&args),
@@ -68,8 +77,13 @@ fn main() -> ExitCode {
     match result {
         Ok(()) => ExitCode::from(EXIT_OK),
         Err(err) => {
-            eprintln!("error: {}", trasse_cli::error_text(err.as_ref()));
-            ExitCode::from(exit_code_for(&err))
+            let message = trasse_cli::error_text(err.as_ref());
+            let code = exit_code_for(&err);
+            eprintln!("error: {message}");
+            if json_stdout {
+                println!("{}", error_json(&message, code));
+            }
+            ExitCode::from(code)
         }
     }
 }
@@ -91,4 +105,11 @@ fn exit_code_for(err: &anyhow::Error) -> u8 {
     } else {
         EXIT_FAILURE
     }
+}
+
+/// The JSON error object `--json` prints on stdout:
+/// `{"error": {"message": …, "kind": "bad_input"|"failure", "exit_code": 2|1}}`.
+fn error_json(message: &str, code: u8) -> String {
+    let kind = if code == EXIT_BAD_INPUT { "bad_input" } else { "failure" };
+    serde_json::json!({ "error": { "message": message, "kind": kind, "exit_code": code } }).to_string()
 }

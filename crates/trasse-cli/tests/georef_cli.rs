@@ -35,10 +35,13 @@ fn georef_writes_every_source_and_calibrate_writes_a_usable_van() {
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let csv = std::fs::read_to_string(out("fused.csv")).unwrap();
     let mut lines = csv.lines();
+    // The height column names the datum: orthometric by the GGA's geoid separation.
     assert_eq!(
         lines.next(),
-        Some("time,easting,northing,height,heading_deg,speed_mps,sigma_e_m,sigma_n_m,source")
+        Some("time,easting,northing,height_orthometric,heading_deg,speed_mps,sigma_e_m,sigma_n_m,source")
     );
+    let summary = String::from_utf8_lossy(&o.stderr);
+    assert!(summary.contains("orthometric heights"), "{summary}");
     let rows: Vec<&str> = lines.collect();
     assert!(rows.len() > 2000, "{} rows", rows.len());
     assert!(rows.iter().all(|r| r.ends_with(",fused") && r.split(',').count() == 9));
@@ -55,11 +58,23 @@ fn georef_writes_every_source_and_calibrate_writes_a_usable_van() {
         assert!(csv.lines().nth(1).unwrap().ends_with(&format!(",{source}")));
     }
 
+    // Ellipsoidal on request: 48.0 m higher at every epoch (the simulated separation),
+    // and -q prints nothing.
+    let o = trasse(&["georef", &drive, "--out", &out("ell.csv"), "--heights", "ellipsoidal", "-q"]);
+    assert!(o.status.success() && o.stderr.is_empty(), "{}", String::from_utf8_lossy(&o.stderr));
+    let ell = std::fs::read_to_string(out("ell.csv")).unwrap();
+    assert!(ell.starts_with("time,easting,northing,height_ellipsoidal,"));
+    let h = |row: &str| row.split(',').nth(3).unwrap().parse::<f64>().unwrap();
+    for (o, e) in rows.iter().zip(ell.lines().skip(1)).step_by(97) {
+        assert!((h(e) - h(o) - 48.0).abs() < 2e-4, "{o} vs {e}");
+    }
+
     let o = trasse(&["georef", &drive, "--out", &out("traj.json"), "--json"]);
     assert!(o.status.success());
     let t: trasse_core::Trajectory =
         serde_json::from_str(&std::fs::read_to_string(out("traj.json")).unwrap()).unwrap();
     assert_eq!(t.crs.as_deref(), Some("EPSG:25832"));
+    assert_eq!(t.height_datum, trasse_core::HeightDatum::Orthometric);
     assert_eq!(t.epochs.len(), rows.len());
 
     let o = trasse(&["calibrate", &drive, "--out", &out("van-calibrated.toml")]);

@@ -97,6 +97,12 @@ impl ExportInput<'_> {
             .or_else(|| self.trajectory.and_then(|t| t.crs.as_deref()))
     }
 
+    /// What the heights (trajectory, profile) are above: the trajectory's datum, else
+    /// unknown.
+    pub fn height_datum(&self) -> crate::trajectory::HeightDatum {
+        self.trajectory.map(|t| t.height_datum).unwrap_or_default()
+    }
+
     /// The parsed CRS, or an error saying that `format` needs one (formats in WGS84
     /// latitude/longitude cannot be written from a local frame).
     pub fn require_crs(&self, format: &str) -> Result<crate::crs::Crs> {
@@ -194,8 +200,16 @@ pub trait Exporter: Send + Sync {
     fn description(&self) -> &'static str;
     /// File extension after the drive id, e.g. `xml` or `gdf.csv`.
     fn extension(&self) -> &'static str;
-    /// Writes the output to `path` (atomically: see [`crate::atomic`]).
+    /// Writes the output to `path` (atomically: see [`crate::atomic`]). The CLI hands a
+    /// staged temporary path holding a copy of the existing output, if any
+    /// ([`crate::atomic::StagedFiles`]), and renames all formats into place together.
     fn export(&self, input: &ExportInput<'_>, path: &Path) -> Result<()>;
+    /// Refuses, before any file is written, an export to `path` that would fail on what
+    /// is already there (e.g. a GeoPackage of another CRS). The default accepts.
+    fn check(&self, input: &ExportInput<'_>, path: &Path) -> Result<()> {
+        let _ = (input, path);
+        Ok(())
+    }
 }
 
 /// The formats this build knows.

@@ -16,3 +16,8 @@ pub fn serialize<S: Serializer>(v: &f64, s: S) -> Result<S::Ok, S::Error> {
 pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
     Ok(Option::<f64>::deserialize(d)?.unwrap_or(f64::NAN))
 }
+
+/// `NaN`, the default of a missing field (`#[serde(default = "crate::serde_nan::nan")]`).
+pub fn nan() -> f64 {
+    f64::NAN
+}

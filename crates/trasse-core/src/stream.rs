@@ -177,6 +177,10 @@ pub struct GnssFix {
     /// Height above the ellipsoid, m (GGA altitude + geoid separation).
     #[serde(with = "crate::serde_nan")]
     pub height_m: f64,
+    /// The receiver's geoid separation N (geoid above the ellipsoid, GGA field 11), m;
+    /// the orthometric height is `height_m − N`. `NaN` when the source gives none.
+    #[serde(default = "crate::serde_nan::nan", with = "crate::serde_nan")]
+    pub geoid_separation_m: f64,
     /// Horizontal dilution of precision.
     #[serde(with = "crate::serde_nan")]
     pub hdop: f64,

@@ -48,6 +48,59 @@ impl TrajectorySource {
     }
 }
 
+/// The surface heights are measured from (the convention of every `height_m` of a
+/// [`Trajectory`] and of the vertical profile recovered from it).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum HeightDatum {
+    /// Above the WGS 84 ellipsoid (GNSS and SBET heights as measured).
+    Ellipsoidal,
+    /// Orthometric: above the geoid, as the GNSS receiver's geoid model gives it (GGA
+    /// altitude above mean sea level = ellipsoidal height − geoid separation N).
+    Orthometric,
+    /// Not stated by the source (e.g. a trajectory CSV with a plain `height` column).
+    #[default]
+    Unknown,
+}
+
+impl HeightDatum {
+    /// `ellipsoidal`, `orthometric` or `unknown`.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            HeightDatum::Ellipsoidal => "ellipsoidal",
+            HeightDatum::Orthometric => "orthometric",
+            HeightDatum::Unknown => "unknown",
+        }
+    }
+    /// Parses [`as_str`](Self::as_str) names.
+    pub fn parse(name: &str) -> Option<Self> {
+        Some(match name {
+            "ellipsoidal" => HeightDatum::Ellipsoidal,
+            "orthometric" => HeightDatum::Orthometric,
+            "unknown" => HeightDatum::Unknown,
+            _ => return None,
+        })
+    }
+    /// One phrase for outputs: what the heights are above.
+    pub fn describe(self) -> &'static str {
+        match self {
+            HeightDatum::Ellipsoidal => "ellipsoidal heights above the WGS 84 ellipsoid",
+            HeightDatum::Orthometric => {
+                "orthometric heights above the geoid of the GNSS receiver (GGA altitude above mean sea level)"
+            }
+            HeightDatum::Unknown => "heights as the input gave them (datum not stated)",
+        }
+    }
+    /// The trajectory-CSV column name of heights in this datum.
+    pub fn csv_column(self) -> &'static str {
+        match self {
+            HeightDatum::Ellipsoidal => "height_ellipsoidal",
+            HeightDatum::Orthometric => "height_orthometric",
+            HeightDatum::Unknown => "height",
+        }
+    }
+}
+
 /// One epoch of a trajectory.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct TrajectoryEpoch {
@@ -84,6 +137,9 @@ pub struct Trajectory {
     pub crs: Option<String>,
     /// GPS week of the times, when known.
     pub gps_week: Option<u16>,
+    /// What the epochs' `height_m` are above.
+    #[serde(default)]
+    pub height_datum: HeightDatum,
     /// The epochs in time order.
     pub epochs: Vec<TrajectoryEpoch>,
 }
@@ -103,7 +159,8 @@ pub struct ImpossibleStep {
     pub dt_s: f64,
 }
 
-/// Header of the trajectory CSV that trasse writes (`trasse georef`, simulator scenarios).
+/// Header of the trajectory CSV that trasse writes (`trasse georef`, simulator scenarios)
+/// for heights of an unknown datum; [`Trajectory::csv_header`] names the datum.
 pub const CSV_HEADER: &str = "time,easting,northing,height,heading_deg,speed_mps,sigma_e_m,sigma_n_m,source";
 
 impl Trajectory {
@@ -131,13 +188,19 @@ impl Trajectory {
         out
     }
 
-    /// The trajectory as CSV with [`CSV_HEADER`]: microseconds for times (a 100 Hz CAN
+    /// [`CSV_HEADER`] with the height column named after the datum
+    /// ([`HeightDatum::csv_column`]).
+    pub fn csv_header(&self) -> String {
+        CSV_HEADER.replacen(",height,", &format!(",{},", self.height_datum.csv_column()), 1)
+    }
+
+    /// The trajectory as CSV with [`Trajectory::csv_header`]: microseconds for times (a 100 Hz CAN
     /// drive has epochs 9 ms apart, which milliseconds rounded onto one time), 0.1 mm
     /// for positions, heading in degrees clockwise from grid north; unknown values are
     /// empty fields.
     pub fn to_csv(&self) -> String {
         let mut out = String::with_capacity(self.epochs.len() * 90 + 100);
-        out.push_str(CSV_HEADER);
+        out.push_str(&self.csv_header());
         out.push('\n');
         for e in &self.epochs {
             push_num(&mut out, e.time_s, 6);
@@ -178,6 +241,7 @@ mod tests {
         let t = Trajectory {
             crs: Some("EPSG:25832".into()),
             gps_week: None,
+            height_datum: HeightDatum::Unknown,
             epochs: vec![TrajectoryEpoch {
                 time_s: 1.0,
                 easting_m: 500000.125,
@@ -213,6 +277,7 @@ mod tests {
         let t = Trajectory {
             crs: None,
             gps_week: None,
+            height_datum: HeightDatum::Unknown,
             epochs: vec![
                 at(0.0, 0.0),
                 at(0.1, 4.0),

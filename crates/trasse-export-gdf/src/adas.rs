@@ -4,7 +4,7 @@
 
 use crate::{road_element_id, true_heading_at};
 use trasse_core::registry::ExportInput;
-use trasse_core::Result;
+use trasse_core::{HeightDatum, Result};
 
 /// Default spacing of the shape points, m.
 pub const DEFAULT_SPACING_M: f64 = 5.0;
@@ -75,16 +75,28 @@ pub fn adas_rows(input: &ExportInput<'_>, spacing_m: f64) -> Result<Vec<AdasRow>
     Ok(out)
 }
 
-/// CSV header of `ID.adas.csv` (outputs.md).
-pub const ADAS_CSV_HEADER: &str =
-    "road_element_id,offset_m,lat,lon,curvature_1e-6_per_m,heading_1e-3_deg,slope_1e-3_deg,elevation_cm";
+/// CSV header of `ID.adas.csv` for heights of an unknown datum: the column names carry
+/// the units and signs (curvature positive for a left turn, heading true clockwise from
+/// north, slope positive uphill in the direction of increasing offset);
+/// [`adas_csv_header`] names the height datum too.
+pub const ADAS_CSV_HEADER: &str = "road_element_id,offset_m,lat,lon,curvature_1e-6_per_m_left_positive,\
+true_heading_1e-3_deg,slope_1e-3_deg_uphill_positive,elevation_cm";
 
-/// The rows as CSV with [`ADAS_CSV_HEADER`]: offsets in mm, lat/lon to 1e-8° (≈ 1 mm),
+/// [`ADAS_CSV_HEADER`] with the elevation column named after its datum
+/// (`elevation_orthometric_cm`, `elevation_ellipsoidal_cm`).
+pub fn adas_csv_header(datum: HeightDatum) -> String {
+    match datum {
+        HeightDatum::Unknown => ADAS_CSV_HEADER.to_string(),
+        d => ADAS_CSV_HEADER.replace(",elevation_cm", &format!(",elevation_{}_cm", d.as_str())),
+    }
+}
+
+/// The rows as CSV with [`adas_csv_header`]: offsets in mm, lat/lon to 1e-8° (≈ 1 mm),
 /// unknown slope/elevation empty.
-pub fn adas_csv(rows: &[AdasRow]) -> String {
+pub fn adas_csv(rows: &[AdasRow], datum: HeightDatum) -> String {
     use std::fmt::Write as _;
     let mut out = String::with_capacity(rows.len() * 70 + 100);
-    out.push_str(ADAS_CSV_HEADER);
+    out.push_str(&adas_csv_header(datum));
     out.push('\n');
     // Formatted straight into the one buffer (no String per row or field).
     let opt = |out: &mut String, v: Option<i64>| {

@@ -5,7 +5,7 @@ use crate::catalogue::{attribute, AttributeCode};
 use crate::{road_element_id, true_heading_rad};
 use trasse_core::alignment::VerticalKind;
 use trasse_core::registry::ExportInput;
-use trasse_core::{Alignment, ElementKind, Result};
+use trasse_core::{Alignment, ElementKind, HeightDatum, Result};
 
 /// One attribute value valid over an interval of a road element.
 #[derive(Debug, Clone, PartialEq)]
@@ -26,7 +26,10 @@ pub struct GdfRow {
     pub rel_to: f64,
     /// The drive the value was recovered from.
     pub source_drive: String,
-    /// 1σ of the value in the same unit, when recovery estimated it.
+    /// 1σ (standard deviation) of the value in the same unit, propagated from recovery's
+    /// σ of the element (radius, length): filled for an arc's `RA` and `CU` and a
+    /// clothoid's `CE` and `CP`; empty where recovery estimates none (types, a
+    /// clothoid's start curvature — its neighbour's —, headings, the profile).
     pub accuracy: Option<f64>,
 }
 
@@ -78,10 +81,23 @@ fn horizontal_rows(rows: &mut Rows<'_>, a: &Alignment, crs: &trasse_core::crs::C
                 rows.push("CU", k, from, to, sigma_r.map(|s| s * k * k));
             }
             ElementKind::Clothoid => {
+                let (k0, k1) = (e.curvature_start_per_m, e.curvature_end_per_m);
+                let a_m = e.clothoid_parameter_m().unwrap_or(f64::NAN);
+                // σ of the end curvature from the end radius's, σκ = σR·κ² (κ = 1/R); the
+                // start curvature is the neighbour's, not estimated here. For
+                // A = √(L/|Δκ|): σA/A = ½·√((σL/L)² + (σκ/Δκ)²), linear propagation.
+                let sigma_k1 = sigma_r.map(|s| s * k1 * k1);
+                let sigma_l = e.quality.as_ref().and_then(|q| q.sigma_length_m);
+                let sigma_a = match (sigma_k1, sigma_l) {
+                    (Some(sk), Some(sl)) if e.length_m > 0.0 && k1 != k0 => {
+                        Some(0.5 * a_m * ((sl / e.length_m).powi(2) + (sk / (k1 - k0)).powi(2)).sqrt())
+                    }
+                    _ => None,
+                };
                 rows.push("GT", 3.0, from, to, None);
-                rows.push("CS", e.curvature_start_per_m, from, to, None);
-                rows.push("CE", e.curvature_end_per_m, from, to, None);
-                rows.push("CP", e.clothoid_parameter_m().unwrap_or(f64::NAN), from, to, None);
+                rows.push("CS", k0, from, to, None);
+                rows.push("CE", k1, from, to, sigma_k1);
+                rows.push("CP", a_m, from, to, sigma_a);
             }
         }
     }
@@ -144,22 +160,33 @@ pub fn gdf_rows(input: &ExportInput<'_>) -> Result<Vec<GdfRow>> {
 /// CSV header of `ID.gdf.csv` (outputs.md).
 pub const GDF_CSV_HEADER: &str = "road_element_id,attribute_code,value,unit,pos_from_m,pos_to_m,rel_from,rel_to,direction,source_drive,accuracy";
 
+/// The `unit` field of elevations (`EL`): metres, with the height datum they are in.
+pub fn elevation_unit(datum: HeightDatum) -> &'static str {
+    match datum {
+        HeightDatum::Orthometric => "m (orthometric)",
+        HeightDatum::Ellipsoidal => "m (ellipsoidal)",
+        HeightDatum::Unknown => "m",
+    }
+}
+
 /// The rows as CSV with [`GDF_CSV_HEADER`]: values with the decimals of their resolution,
-/// positions in mm, fractions to 1e-6, unknown accuracies empty.
-pub fn gdf_csv(rows: &[GdfRow]) -> String {
+/// positions in mm, fractions to 1e-6, unknown accuracies empty; elevations' unit names
+/// their `datum` ([`elevation_unit`]).
+pub fn gdf_csv(rows: &[GdfRow], datum: HeightDatum) -> String {
     let mut out = String::with_capacity(rows.len() * 80 + 200);
     out.push_str(GDF_CSV_HEADER);
     out.push('\n');
     for r in rows {
         let a = r.attribute;
         let accuracy = r.accuracy.map(crate::significant4).unwrap_or_default();
+        let unit = if a.code == "EL" { elevation_unit(datum).into() } else { crate::csv_field(&a.unit) };
         out.push_str(&format!(
             "{},{},{:.*},{},{:.3},{:.3},{:.6},{:.6},{},{},{}\n",
             crate::csv_field(&r.road_element_id),
             a.code,
             a.decimals(),
             r.value,
-            crate::csv_field(&a.unit),
+            unit,
             r.pos_from_m,
             r.pos_to_m,
             r.rel_from,

@@ -23,8 +23,8 @@ pub mod adas;
 pub mod catalogue;
 pub mod gdf;
 
-pub use adas::{adas_csv, adas_rows, AdasRow, ADAS_CSV_HEADER, DEFAULT_SPACING_M};
-pub use gdf::{gdf_csv, gdf_rows, GdfRow, GDF_CSV_HEADER};
+pub use adas::{adas_csv, adas_csv_header, adas_rows, AdasRow, ADAS_CSV_HEADER, DEFAULT_SPACING_M};
+pub use gdf::{elevation_unit, gdf_csv, gdf_rows, GdfRow, GDF_CSV_HEADER};
 
 use std::path::Path;
 use trasse_core::angle::normalize_azimuth;
@@ -92,7 +92,7 @@ impl Exporter for GdfExporter {
     }
     fn export(&self, input: &ExportInput<'_>, path: &Path) -> Result<()> {
         let rows = gdf_rows(input)?;
-        write_bytes_atomically(path, gdf_csv(&rows).as_bytes())
+        write_bytes_atomically(path, gdf_csv(&rows, input.height_datum()).as_bytes())
     }
 }
 
@@ -121,7 +121,7 @@ impl Exporter for AdasExporter {
     }
     fn export(&self, input: &ExportInput<'_>, path: &Path) -> Result<()> {
         let rows = adas_rows(input, self.spacing_m)?;
-        write_bytes_atomically(path, adas_csv(&rows).as_bytes())
+        write_bytes_atomically(path, adas_csv(&rows, input.height_datum()).as_bytes())
     }
 }
 

@@ -48,7 +48,7 @@ fn adas_line_north_has_heading_zero_and_5m_offsets() {
         assert_eq!((r.slope_1e3_deg, r.elevation_cm), (None, None));
     }
     assert!((rows[0].lon_deg - 9.0).abs() < 1e-9, "central meridian of zone 32");
-    let csv = adas_csv(&rows);
+    let csv = adas_csv(&rows, trasse_core::HeightDatum::Unknown);
     let mut lines = csv.lines();
     assert_eq!(lines.next(), Some(ADAS_CSV_HEADER));
     assert!(lines.next().unwrap().starts_with("north,0.000,48.7"), "{csv:.200}");
@@ -67,7 +67,10 @@ fn adas_csv_rows_are_exact() {
         slope_1e3_deg: slope,
         elevation_cm: elev,
     };
-    let csv = adas_csv(&[row("a", Some(-12), Some(25_000)), row("b,c", None, None), row("d", None, Some(0))]);
+    let csv = adas_csv(
+        &[row("a", Some(-12), Some(25_000)), row("b,c", None, None), row("d", None, Some(0))],
+        trasse_core::HeightDatum::Unknown,
+    );
     let expected = format!(
         "{ADAS_CSV_HEADER}\n\
          a,12.346,48.12345679,-9.00000000,-2000,359999,-12,25000\n\
@@ -151,7 +154,7 @@ fn gdf_rows_describe_each_element() {
     let true0 = true_heading_rad(&crs, &a.elements[0].start).unwrap().to_degrees();
     assert!((rows[9].value - true0).abs() <= 0.0005 && (true0 - 0.5f64.to_degrees()).abs() > 0.1);
 
-    let csv = gdf_csv(&rows);
+    let csv = gdf_csv(&rows, trasse_core::HeightDatum::Unknown);
     let lines: Vec<&str> = csv.lines().collect();
     assert_eq!(lines[0], gdf::GDF_CSV_HEADER);
     assert_eq!(lines.len(), rows.len() + 1);

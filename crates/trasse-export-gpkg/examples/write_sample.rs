@@ -67,7 +67,7 @@ fn sample_trajectory(a: &Alignment) -> Trajectory {
             }
         })
         .collect();
-    Trajectory { crs: a.crs.clone(), gps_week: Some(1520), epochs }
+    Trajectory { crs: a.crs.clone(), gps_week: Some(1520), height_datum: Default::default(), epochs }
 }
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {

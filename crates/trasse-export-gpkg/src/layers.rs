@@ -63,9 +63,12 @@ fn alignment_elements(input: &ExportInput<'_>) -> Table {
     for a in input.alignments {
         for (i, (e, sta)) in a.elements.iter().zip(a.element_stations_m()).enumerate() {
             let q = e.quality.clone().unwrap_or_default();
-            let rot = e.rotation().map(|r| match r {
-                trasse_core::alignment::Rotation::Cw => "cw",
-                trasse_core::alignment::Rotation::Ccw => "ccw",
+            // LandXML's rot; a clothoid through κ = 0 turns both ways ("ccw-cw").
+            let rot = e.rotation().map(|r| match (r, e.inflects()) {
+                (trasse_core::alignment::Rotation::Cw, false) => "cw",
+                (trasse_core::alignment::Rotation::Ccw, false) => "ccw",
+                (trasse_core::alignment::Rotation::Cw, true) => "cw-ccw",
+                (trasse_core::alignment::Rotation::Ccw, true) => "ccw-cw",
             });
             t.push(
                 input.drive_id,
@@ -302,6 +305,7 @@ fn drives(input: &ExportInput<'_>) -> Table {
             ("crs", Text),
             ("software_version", Text),
             ("settings", Text),
+            ("height_datum", Text),
         ],
     );
     let meta = input.drive.cloned().unwrap_or_default();
@@ -326,6 +330,8 @@ fn drives(input: &ExportInput<'_>) -> Table {
             Value::opt_text(input.crs_name()),
             Value::text(software),
             Value::text(settings),
+            // What every height of the drive's layers is above.
+            Value::text(input.height_datum().describe()),
         ],
     );
     t

@@ -45,7 +45,9 @@ mod styles;
 pub use layers::{build_tables, MAX_CHORD_ERROR_M, TABLE_NAMES, TRAJECTORY_SPACING_M};
 #[cfg(feature = "gdal")]
 pub use ogr::export_ogr;
-pub use sqlite::{prepare, write_gpkg, Prepared, Srs, APPLICATION_ID, GEOMETRY_COLUMN, USER_VERSION};
+pub use sqlite::{
+    check_existing, prepare, write_gpkg, Prepared, Srs, APPLICATION_ID, GEOMETRY_COLUMN, USER_VERSION,
+};
 
 use std::path::Path;
 use trasse_core::registry::{ExportInput, Exporter};
@@ -67,6 +69,9 @@ impl Exporter for GpkgExporter {
     }
     fn export(&self, input: &ExportInput<'_>, path: &Path) -> Result<()> {
         write_gpkg(input, path)
+    }
+    fn check(&self, input: &ExportInput<'_>, path: &Path) -> Result<()> {
+        sqlite::check_existing(path, &Srs::of(input)?)
     }
 }
 

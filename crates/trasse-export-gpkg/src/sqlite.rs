@@ -383,6 +383,47 @@ impl Prepared {
     }
 }
 
+/// Checks, reading only, that the drive can be upserted into the file at `path` when it
+/// exists: an SQLite GeoPackage whose layers are all in `srs`.
+pub fn check_existing(path: &Path, srs: &Srs) -> Result<()> {
+    if !path.is_file() {
+        return Ok(());
+    }
+    let err = sql_err(path);
+    let conn = Connection::open_with_flags(path, rusqlite::OpenFlags::SQLITE_OPEN_READ_ONLY).map_err(&err)?;
+    let what = || format!("GeoPackage {}", path.display());
+    let app: i64 = conn
+        .query_row("PRAGMA application_id", [], |r| r.get(0))
+        .map_err(|_| Error::invalid(what(), "exists but is not an SQLite database"))?;
+    if app != APPLICATION_ID {
+        return Err(Error::invalid(
+            what(),
+            format!("exists but is not a GeoPackage (application_id {app:#x}); refusing to modify it"),
+        ));
+    }
+    if !table_exists(&conn, "gpkg_geometry_columns").map_err(&err)? {
+        return Ok(());
+    }
+    let other: Option<(String, i32)> = conn
+        .query_row(
+            "SELECT table_name, srs_id FROM gpkg_geometry_columns WHERE srs_id != ?1 ORDER BY table_name",
+            [srs.id],
+            |r| Ok((r.get(0)?, r.get(1)?)),
+        )
+        .optional()
+        .map_err(&err)?;
+    match other {
+        Some((table, id)) => Err(Error::invalid(
+            what(),
+            format!(
+                "layer {table} is in srs_id {id}, this drive in {}; write drives of another CRS to another file",
+                srs.id
+            ),
+        )),
+        None => Ok(()),
+    }
+}
+
 /// Writes a new GeoPackage at `path` (a temporary file renamed into place) or upserts the
 /// drive into an existing one (one transaction: the file is either fully updated or unchanged).
 pub fn write_gpkg(input: &ExportInput<'_>, path: &Path) -> Result<()> {

@@ -58,7 +58,7 @@ fn trajectory_along(a: &Alignment) -> Trajectory {
             }
         })
         .collect();
-    Trajectory { crs: Some(CRS.into()), gps_week: Some(1520), epochs }
+    Trajectory { crs: Some(CRS.into()), gps_week: Some(1520), height_datum: Default::default(), epochs }
 }
 
 fn curvature_along(a: &Alignment) -> Vec<CurvatureSample> {

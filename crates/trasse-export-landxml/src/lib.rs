@@ -2,13 +2,15 @@
 //!
 //! [`write_file`] / [`to_string`] write core [`Alignment`](trasse_core::Alignment)s as LandXML 1.2, valid
 //! against the official `LandXML-1.2.xsd`: `Units/Metric` (directions and angles in
-//! decimal degrees), `CoordinateSystem@epsgCode` when the CRS is `EPSG:n`,
+//! decimal degrees), `CoordinateSystem@epsgCode` when the CRS is `EPSG:n` (with
+//! `verticalDatum` naming what the profile's elevations are above),
 //! `Application`, and per alignment a `CoordGeom` of `Line` / `Curve` (`crvType="arc"`,
 //! with `Center` and, when the arc turns less than π, `PI`) / `Spiral`
 //! (`spiType="clothoid"`, `radiusStart`/`radiusEnd` = `INF` at a tangent end,
 //! `constant` = A), the vertical profile as `Profile/ProfAlign` (`PVI`, `ParaCurve`),
 //! and the fit quality of recovered elements as a `Feature code="trasseQuality"` with
-//! `Property` children (readers that do not know it skip it). [`LandXmlExporter`] is
+//! `Property` children (readers that do not know it skip it; the `Feature@name` says
+//! what each σ is). [`LandXmlExporter`] is
 //! the registry plugin (`--format landxml`, `ID.xml`).
 //!
 //! [`read_file`] / [`read_str`] read every `Alignment` back into the core model
@@ -103,6 +105,7 @@ impl Exporter for LandXmlExporter {
             crs: input.crs_name().map(str::to_owned),
             collection_name: Some(input.drive_id.to_owned()),
             unix_time_s: None,
+            height_datum: input.height_datum(),
         };
         write_file(path, input.alignments, &options)
     }

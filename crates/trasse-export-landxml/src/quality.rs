@@ -7,6 +7,15 @@ use trasse_core::alignment::ElementQuality;
 /// `Feature@code` of the quality feature.
 pub const QUALITY_FEATURE_CODE: &str = "trasseQuality";
 
+/// `Feature@name` of the quality feature: what its properties are, so that the file
+/// explains itself.
+pub const QUALITY_FEATURE_NAME: &str = "fit quality of the recovered element: sigmaRadius_m = 1-sigma \
+standard deviation of the radius (arc) or of the end radius (clothoid: of R = 1/curvature \
+at its end), m; sigmaLength_m = 1-sigma of the element length, m; sigmaPosition_m = 1-sigma \
+of the start point's horizontal position (root of the easting and northing variances), m; residualRms_m = RMS of the orthogonal \
+distances of the fitted trajectory points to the element, m; points = trajectory points fitted; \
+designCheck = verdict of the design-guideline check";
+
 /// `Property@label`s of the quality feature, in writing order.
 pub mod labels {
     /// 1σ of the radius (arcs) or end radius (clothoids), m.

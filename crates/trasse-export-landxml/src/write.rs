@@ -5,7 +5,7 @@
 //! radii, lengths). Directions (`dir`, `dirStart`, `dirEnd`) are redundant and
 //! follow the XSD: decimal degrees counter-clockwise from north.
 
-use crate::quality::{quality_properties, QUALITY_FEATURE_CODE};
+use crate::quality::{quality_properties, QUALITY_FEATURE_CODE, QUALITY_FEATURE_NAME};
 use crate::units::azimuth_to_direction_deg;
 use quick_xml::events::{BytesDecl, BytesText, Event};
 use quick_xml::Writer;
@@ -27,6 +27,19 @@ pub struct WriteOptions {
     /// Unix time of the `date`/`time` stamp (UTC); `None`: `SOURCE_DATE_EPOCH` if set,
     /// else now (so that reproducible builds can pin it).
     pub unix_time_s: Option<i64>,
+    /// What the profile's elevations are above (`CoordinateSystem@verticalDatum`).
+    pub height_datum: trasse_core::HeightDatum,
+}
+
+/// `CoordinateSystem@verticalDatum` for a datum (the XSD leaves the text free).
+pub fn vertical_datum_text(d: trasse_core::HeightDatum) -> &'static str {
+    match d {
+        trasse_core::HeightDatum::Orthometric => {
+            "orthometric: geoid of the GNSS receiver (GGA altitude above mean sea level)"
+        }
+        trasse_core::HeightDatum::Ellipsoidal => "ellipsoidal: WGS 84 ellipsoid",
+        trasse_core::HeightDatum::Unknown => "unknown: heights as the input gave them",
+    }
 }
 
 /// Writes the alignments to `path` atomically (temporary file, then rename).
@@ -78,6 +91,7 @@ pub fn to_string(alignments: &[Alignment], options: &WriteOptions) -> Result<Str
                 if let Some(code) = epsg_code(crs) {
                     cs = cs.with_attribute(("epsgCode", code));
                 }
+                cs = cs.with_attribute(("verticalDatum", vertical_datum_text(options.height_datum)));
                 cs.write_empty()?;
             }
             w.create_element("Application")
@@ -226,16 +240,16 @@ fn write_element<W: io::Write>(w: &mut Writer<W>, e: &Element, station_m: f64) -
         if quality.is_empty() {
             return Ok(());
         }
-        w.create_element("Feature").with_attribute(("code", QUALITY_FEATURE_CODE)).write_inner_content(
-            |w| {
+        w.create_element("Feature")
+            .with_attributes([("name", QUALITY_FEATURE_NAME), ("code", QUALITY_FEATURE_CODE)])
+            .write_inner_content(|w| {
                 for (label, value) in &quality {
                     w.create_element("Property")
                         .with_attributes([("label", *label), ("value", value.as_str())])
                         .write_empty()?;
                 }
                 Ok(())
-            },
-        )?;
+            })?;
         Ok(())
     };
     match e.kind {

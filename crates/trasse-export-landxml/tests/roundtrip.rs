@@ -128,11 +128,12 @@ fn exporter_writes_valid_landxml_with_crs_profile_and_quality() {
     exporter.export(&input, &path).unwrap();
     let text = std::fs::read_to_string(&path).unwrap();
     for needle in [
-        "<CoordinateSystem name=\"EPSG:25832\" epsgCode=\"25832\"/>",
+        "<CoordinateSystem name=\"EPSG:25832\" epsgCode=\"25832\" verticalDatum=\"unknown: heights as the input gave them\"/>",
         "<Alignments name=\"drive7\">",
         "angularUnit=\"decimal degrees\" directionUnit=\"decimal degrees\"",
         "radiusStart=\"INF\" radiusEnd=\"450\"",
-        "<Feature code=\"trasseQuality\">",
+        "\" code=\"trasseQuality\">",
+        "<Feature name=\"fit quality of the recovered element: sigmaRadius_m = 1-sigma standard deviation of the radius",
         "<Property label=\"designCheck\" value=\"ok\"/>",
         "<ParaCurve length=\"120\">200 317</ParaCurve>",
         "<Start>5403015.5 513223.5</Start>",
@@ -147,6 +148,10 @@ fn exporter_writes_valid_landxml_with_crs_profile_and_quality() {
     assert_eq!(back[0].crs.as_deref(), Some("EPSG:25832"));
     assert_eq!(back[0].profile, a.profile);
     assert_eq!(back[0].elements[2].quality, a.elements[2].quality);
+    // The datum of the profile's elevations is named.
+    let options = WriteOptions { height_datum: trasse_core::HeightDatum::Orthometric, ..options() };
+    let ortho = to_string(std::slice::from_ref(&a), &options).unwrap();
+    assert!(ortho.contains("verticalDatum=\"orthometric: geoid of the GNSS receiver"), "{ortho}");
     // Only the final file is left in the directory (atomic write).
     assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1);
 }

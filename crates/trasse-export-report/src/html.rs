@@ -44,11 +44,16 @@ pub fn radius_cell(e: &Element) -> String {
     }
 }
 
+/// The turn as the LandXML `rot` means it; a clothoid through κ = 0 turns one way,
+/// then the other.
 fn turn(e: &Element) -> &'static str {
-    match e.rotation() {
-        None => "—",
-        Some(trasse_core::alignment::Rotation::Ccw) => "left",
-        Some(trasse_core::alignment::Rotation::Cw) => "right",
+    use trasse_core::alignment::Rotation::{Ccw, Cw};
+    match (e.rotation(), e.rotation_end()) {
+        (None, _) => "—",
+        (Some(Ccw), Some(Cw)) => "left → right",
+        (Some(Cw), Some(Ccw)) => "right → left",
+        (Some(Ccw), _) => "left",
+        (Some(Cw), _) => "right",
     }
 }
 

@@ -3,7 +3,7 @@
 //! Exporter `report` (`ID.report.html`, contract `shared/spec/outputs.md`): one page
 //! with inline SVG plots and tables, no scripts, no network, no external files:
 //!
-//! - a summary (drive, CRS, length, element counts, trajectory, software);
+//! - a summary (drive, CRS, height datum, length, element counts, trajectory, software);
 //! - the **map**: trajectory in grey, elements coloured by kind (line blue, arc red,
 //!   clothoid green), element boundaries as dots, equal scales in grid metres;
 //! - per alignment: the **curvature diagram** (observed κ from the recovery, fitted κ
@@ -78,6 +78,7 @@ fn overview(input: &ExportInput<'_>, meta: &DriveMetadata) -> Vec<(&'static str,
     let mut rows = vec![
         ("drive", input.drive_id.to_string()),
         ("CRS", input.crs_name().unwrap_or("local frame (no CRS)").to_string()),
+        ("heights", input.height_datum().describe().to_string()),
         ("alignments", als.iter().map(|a| a.name.as_str()).collect::<Vec<_>>().join(", ")),
         ("length, m", num(Some(als.iter().map(|a| a.length_m()).sum()), 2)),
         (

@@ -144,7 +144,7 @@ mod tests {
             })
             .collect();
         epochs.push(epoch(500.0, -500.0));
-        let t = Trajectory { crs: None, gps_week: None, epochs };
+        let t = Trajectory { crs: None, gps_week: None, height_datum: Default::default(), epochs };
         let placed = place_epochs(&a, &t, 100);
         assert_eq!(placed.len(), 3, "the far point is left out: {placed:?}");
         for (p, &(sta, off)) in placed.iter().zip(&truth) {

@@ -101,7 +101,8 @@ pub fn sample_drive() -> SampleDrive {
             }
         })
         .collect();
-    let trajectory = Trajectory { crs: a.crs.clone(), gps_week: Some(2345), epochs };
+    let trajectory =
+        Trajectory { crs: a.crs.clone(), gps_week: Some(2345), height_datum: Default::default(), epochs };
     let curvature = (0..=n)
         .map(|i| {
             let s = i as f64;

@@ -5,7 +5,7 @@
 use serde::Serialize;
 use trasse_core::crs::Crs;
 use trasse_core::stream::{FixQuality, GnssFix};
-use trasse_core::{Result, Trajectory, TrajectoryEpoch, TrajectorySource};
+use trasse_core::{HeightDatum, Result, Trajectory, TrajectoryEpoch, TrajectorySource};
 
 /// Error model of one fix quality. σ are per horizontal axis.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -183,5 +183,5 @@ pub fn gnss_trajectory(meas: &[GnssMeasurement], crs: &Crs, gps_week: Option<u16
             source: TrajectorySource::Gnss,
         });
     }
-    Ok(Trajectory { crs: Some(crs.name()), gps_week, epochs })
+    Ok(Trajectory { crs: Some(crs.name()), gps_week, height_datum: HeightDatum::Ellipsoidal, epochs })
 }

@@ -5,7 +5,7 @@
 use crate::resample::{check_increasing, resample};
 use trasse_core::crs::Crs;
 use trasse_core::stream::{FixQuality, GnssFix, ReferenceEpoch};
-use trasse_core::{Error, Result, Trajectory, TrajectoryEpoch, TrajectorySource};
+use trasse_core::{Error, HeightDatum, Result, Trajectory, TrajectoryEpoch, TrajectorySource};
 
 const WGS84_A: f64 = 6_378_137.0;
 const WGS84_E2: f64 = 6.694_379_990_141_3e-3;
@@ -147,7 +147,7 @@ pub fn reference_trajectory(
             source: TrajectorySource::Reference,
         });
     }
-    Ok(Trajectory { crs: Some(crs.name()), gps_week, epochs })
+    Ok(Trajectory { crs: Some(crs.name()), gps_week, height_datum: HeightDatum::Ellipsoidal, epochs })
 }
 
 #[cfg(test)]

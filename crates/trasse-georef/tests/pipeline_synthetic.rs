@@ -96,6 +96,7 @@ fn drive() -> (DriveStreams, VanProfile, Crs) {
             lat_deg: lat,
             lon_deg: lon,
             height_m: 0.0,
+            geoid_separation_m: f64::NAN,
             hdop: 1.0,
             satellites: 9,
             speed_mps: (t - T_STILL).clamp(0.0, V / ACCEL) * ACCEL,

@@ -118,7 +118,12 @@ fn fused_without_sbet_meets_the_accuracy_goals() {
         let d = sim_drive("thesis-ch5.toml", seed, 10.0);
         let mut streams = d.imported.streams.clone();
         streams.reference.clear();
-        let o = GeorefOptions { crs: d.imported.crs.clone(), ..Default::default() };
+        // The truth's heights are ellipsoidal: compare in that datum.
+        let o = GeorefOptions {
+            crs: d.imported.crs.clone(),
+            heights: trasse_core::HeightDatum::Ellipsoidal,
+            ..Default::default()
+        };
         let g = georeference(&streams, &d.imported.van, &o).unwrap();
         let truth = TruthSeries::new(&d.truth.trajectory);
         let a = accuracy(&g.trajectory, &truth);

@@ -10,8 +10,33 @@ use std::path::Path;
 use trasse_core::stream::AbsRecord;
 
 /// An interval longer than this many median intervals is a gap (one missing record
-/// at a steady rate makes an interval of 2 medians; jitter stays far below 1.5).
+/// at a steady rate makes an interval of 2 medians; a logger's jitter stays far below
+/// 1.5) — unless the stream's own jitter reaches that far ([`JITTER_FACTOR`]).
 pub const GAP_FACTOR: f64 = 1.5;
+/// A gap must also exceed the median interval by this many robust standard deviations
+/// of the intervals (1.4826 × their median absolute deviation): CAN frames arrive
+/// bunched (comma2k19's wheel speeds: median 11 ms, spread 0.2–26 ms, σ ≈ 4 ms), and
+/// 694 of their ordinary intervals exceeded 1.5 medians. A steady stream (σ ≈ 0: GNSS
+/// at 10 Hz, the van's loggers) keeps the 1.5-median rule.
+pub const JITTER_FACTOR: f64 = 6.0;
+
+/// The shortest interval that counts as a gap in a stream whose positive intervals are
+/// `dt` with median `median` (reorders `dt`).
+pub fn gap_threshold(dt: &mut [f64], median: f64) -> f64 {
+    for d in dt.iter_mut() {
+        *d = (*d - median).abs();
+    }
+    let mid = dt.len() / 2;
+    let mad = if dt.is_empty() { 0.0 } else { *dt.select_nth_unstable_by(mid, f64::total_cmp).1 };
+    (GAP_FACTOR * median).max(median + JITTER_FACTOR * 1.4826 * mad)
+}
+
+/// [`gap_threshold`] of increasing times (`None` with fewer than two distinct times).
+pub fn gap_threshold_of_times(times: &[f64]) -> Option<f64> {
+    let median = median_interval(times)?;
+    let mut dt: Vec<f64> = times.windows(2).map(|w| w[1] - w[0]).filter(|d| *d > 0.0).collect();
+    Some(gap_threshold(&mut dt, median))
+}
 /// Shortest run without wheel pulses that counts as a stationary period, s.
 pub const MIN_STATIONARY_S: f64 = 1.0;
 
@@ -115,8 +140,11 @@ impl StreamDiagnostics {
             let mid = dt.len() / 2;
             let median = *dt.select_nth_unstable_by(mid, f64::total_cmp).1;
             d.rate_hz = Some(1.0 / median);
-            let long = dt.iter().copied().filter(|&x| x > GAP_FACTOR * median);
+            let long: Vec<f64> = dt.iter().copied().filter(|&x| x > GAP_FACTOR * median).collect();
+            let threshold = gap_threshold(&mut dt, median);
             let (n, longest) = long
+                .into_iter()
+                .filter(|&x| x > threshold)
                 .fold((0, None), |(n, l): (u64, Option<f64>), x| (n + 1, Some(l.map_or(x, |l| l.max(x)))));
             d.gaps = n;
             d.longest_gap_s = longest;
@@ -136,13 +164,13 @@ pub fn median_interval(times: &[f64]) -> Option<f64> {
     Some(*m)
 }
 
-/// Count and longest of the intervals longer than [`GAP_FACTOR`] × `median`.
-pub fn gaps(times: &[f64], median: f64) -> (u64, Option<f64>) {
+/// Count and longest of the intervals longer than `threshold` ([`gap_threshold`]).
+pub fn gaps(times: &[f64], threshold: f64) -> (u64, Option<f64>) {
     let mut n = 0;
     let mut longest: Option<f64> = None;
     for w in times.windows(2) {
         let dt = w[1] - w[0];
-        if dt > GAP_FACTOR * median {
+        if dt > threshold {
             n += 1;
             longest = Some(longest.map_or(dt, |l: f64| l.max(dt)));
         }
@@ -234,8 +262,18 @@ mod tests {
         let finite: Vec<f64> = t.iter().copied().filter(|t| t.is_finite()).collect();
         let median = median_interval(&finite).unwrap();
         assert_eq!(d.rate_hz, Some(1.0 / median));
-        assert_eq!((d.gaps, d.longest_gap_s), gaps(&finite, median));
+        assert_eq!((d.gaps, d.longest_gap_s), gaps(&finite, gap_threshold_of_times(&finite).unwrap()));
         assert_eq!((d.start_gps_s, d.end_gps_s), (Some(3.0), Some(4.7)));
+        // Bunched frames (CAN): intervals spread from 2 to 22 ms around 12 ms are jitter,
+        // not 30 % gaps; 100 ms without a frame is a gap.
+        let mut t = vec![0.0];
+        for k in 0..1000 {
+            let dt = [0.012, 0.002, 0.022, 0.012, 0.007, 0.017][k % 6];
+            t.push(t[k] + if k == 500 { 0.1 } else { dt });
+        }
+        let d = StreamDiagnostics::from_times(None, &ParseStats::default(), t.iter().copied());
+        assert_eq!(d.gaps, 1, "{d:?}");
+        assert!((d.longest_gap_s.unwrap() - 0.1).abs() < 1e-9);
         let none = StreamDiagnostics::from_times(None, &ParseStats::default(), [2.0].into_iter());
         assert_eq!((none.rate_hz, none.gaps, none.start_gps_s), (None, 0, Some(2.0)));
     }

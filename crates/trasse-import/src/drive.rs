@@ -128,6 +128,27 @@ pub fn drive_input_files(dir: &Path) -> Result<Option<Vec<PathBuf>>> {
     Ok(Some(out))
 }
 
+/// The name of a drive directory (`.` resolved), the id of a drive without a manifest id.
+fn dir_name(dir: &Path) -> String {
+    dir.canonicalize()
+        .ok()
+        .as_deref()
+        .unwrap_or(dir)
+        .file_name()
+        .map_or("drive".into(), |n| n.to_string_lossy().into_owned())
+}
+
+/// The id [`import_drive`] gives the drive in `dir` (manifest `id`, a comma2k19
+/// segment's `<route>--<segment>`, else the directory name), read without importing;
+/// `None` when the directory cannot be resolved (importing it then says why).
+pub fn drive_id(dir: &Path) -> Option<String> {
+    if comma2k19::is_segment(dir) {
+        return Some(comma2k19::segment_id(dir));
+    }
+    let Resolved { manifest, .. } = resolve(dir).ok()?;
+    Some(manifest.and_then(|(_, m)| m.drive.id).unwrap_or_else(|| dir_name(dir)))
+}
+
 /// Reads the drive in `dir`: a comma2k19 segment, or a van-log directory with an
 /// optional `drive.toml` (files it does not name are found by the default patterns).
 pub fn import_drive(dir: &Path, options: &ImportOptions) -> Result<ImportedDrive> {
@@ -155,14 +176,7 @@ pub fn import_drive(dir: &Path, options: &ImportOptions) -> Result<ImportedDrive
     if let Some(c) = &m.drive.crs {
         trasse_core::crs::Crs::parse(c)?;
     }
-    let drive_id = m.drive.id.clone().unwrap_or_else(|| {
-        dir.canonicalize()
-            .ok()
-            .as_deref()
-            .unwrap_or(dir)
-            .file_name()
-            .map_or("drive".into(), |n| n.to_string_lossy().into_owned())
-    });
+    let drive_id = m.drive.id.clone().unwrap_or_else(|| dir_name(dir));
     let mut s = DriveStreams { drive_id, gps_week: m.drive.gps_week, ..Default::default() };
     let mut d = DriveDiagnostics {
         layout: "van".into(),
@@ -327,13 +341,12 @@ fn gnss_diagnostics(p: &Path, st: &ParseStats, fixes: &[trasse_core::stream::Gns
     let all: Vec<f64> = fixes.iter().map(|f| f.time_s).collect();
     let fixed: Vec<f64> = fixes.iter().filter(|f| f.quality != FixQuality::NoFix).map(|f| f.time_s).collect();
     let mut sd = StreamDiagnostics::from_times(Some(p), st, all.iter().copied());
-    if let Some(median) = crate::diagnostics::median_interval(&all) {
-        let (g, longest) = crate::diagnostics::gaps(&fixed, median);
+    if let Some(threshold) = crate::diagnostics::gap_threshold_of_times(&all) {
+        let (g, longest) = crate::diagnostics::gaps(&fixed, threshold);
         // No-fix epochs at either end are gaps too (nothing bridges them).
         let lead = fixed.first().map_or(0.0, |f| f - all[0]);
         let trail = fixed.last().map_or(0.0, |l| all[all.len() - 1] - l);
-        let ends: Vec<f64> =
-            [lead, trail].into_iter().filter(|d| *d > crate::diagnostics::GAP_FACTOR * median).collect();
+        let ends: Vec<f64> = [lead, trail].into_iter().filter(|d| *d > threshold).collect();
         sd.gaps = g + ends.len() as u64;
         sd.longest_gap_s = ends.into_iter().chain(longest).reduce(f64::max);
         if fixed.is_empty() {

@@ -35,6 +35,6 @@ pub mod sync;
 pub mod text;
 pub mod traj_csv;
 
-pub use drive::{drive_input_files, import_drive, ImportedDrive};
+pub use drive::{drive_id, drive_input_files, import_drive, ImportedDrive};
 pub use traj_csv::read_trajectory_csv;
 pub use trasse_core::registry::ImportOptions;

@@ -192,6 +192,7 @@ fn fix_of(e: &Epoch, time_s: f64) -> GnssFix {
         lat_deg: nan,
         lon_deg: nan,
         height_m: nan,
+        geoid_separation_m: nan,
         hdop: nan,
         satellites: 0,
         speed_mps: nan,
@@ -208,6 +209,7 @@ fn fix_of(e: &Epoch, time_s: f64) -> GnssFix {
                 f.lat_deg = lat;
                 f.lon_deg = lon;
                 f.height_m = g.alt_m + g.geoid_sep_m.unwrap_or(0.0);
+                f.geoid_separation_m = g.geoid_sep_m.unwrap_or(f64::NAN);
             }
         }
         (None, Some(r)) => {

@@ -1,7 +1,8 @@
 //! Trajectory CSV (drive-formats.md, last section; see `formats/trajectory-csv.md`):
 //! a header row naming the columns, then one point per row. Recognised columns
 //! (case-insensitive): `time`; `x`/`easting`/`e`, `y`/`northing`/`n`,
-//! `z`/`alt`/`height`; or `lat`, `lon` in WGS84 degrees. The columns trasse itself
+//! `z`/`alt`/`height` (or `height_orthometric`/`height_ellipsoidal`, which also set the
+//! trajectory's [`HeightDatum`]); or `lat`, `lon` in WGS84 degrees. The columns trasse itself
 //! writes (`heading_deg`, `speed_mps`, `sigma_e_m`, `sigma_n_m`, `source`) are read
 //! too, others ignored. Delimiter: `,` (or `;`/tab when the header has no comma).
 
@@ -10,7 +11,7 @@ use std::path::Path;
 use trasse_core::crs::Crs;
 use trasse_core::error::{Error, Location, Result};
 use trasse_core::registry::{ImportOptions, ImportReport, Imported, Importer};
-use trasse_core::{Trajectory, TrajectoryEpoch, TrajectorySource};
+use trasse_core::{HeightDatum, Trajectory, TrajectoryEpoch, TrajectorySource};
 
 const MAX_COLUMNS: usize = 64;
 
@@ -34,7 +35,7 @@ fn column_of(name: &str) -> Option<Col> {
         "time" | "t" | "time_s" | "gps_time" => Col::Time,
         "x" | "easting" | "e" => Col::X,
         "y" | "northing" | "n" => Col::Y,
-        "z" | "alt" | "height" => Col::Z,
+        "z" | "alt" | "height" | "height_ellipsoidal" | "height_orthometric" => Col::Z,
         "lat" | "latitude" => Col::Lat,
         "lon" | "longitude" => Col::Lon,
         "heading_deg" => Col::HeadingDeg,
@@ -90,6 +91,12 @@ pub fn parse_trajectory_csv(
         ncols += 1;
     }
     let has = |c: Col| cols[..ncols].contains(&Some(c));
+    // The datum as trasse's own header names it (`height_orthometric`, …), else unknown.
+    let header_text = String::from_utf8_lossy(header).to_ascii_lowercase();
+    let height_datum = [HeightDatum::Ellipsoidal, HeightDatum::Orthometric]
+        .into_iter()
+        .find(|d| header_text.split(delim as char).any(|n| n.trim().trim_matches('"') == d.csv_column()))
+        .unwrap_or(HeightDatum::Unknown);
     let geographic = !(has(Col::X) && has(Col::Y));
     if geographic && !(has(Col::Lat) && has(Col::Lon)) {
         return Err(Error::parse(
@@ -130,7 +137,7 @@ pub fn parse_trajectory_csv(
         epochs.push(e);
     }
     let (epochs, stats) = ctx.finish(epochs, "trajectory row after the header")?;
-    Ok((Trajectory { crs: grid.map(|g| g.name()), gps_week: None, epochs }, stats))
+    Ok((Trajectory { crs: grid.map(|g| g.name()), gps_week: None, height_datum, epochs }, stats))
 }
 
 /// One row; for geographic input `easting_m`/`northing_m` hold lat/lon degrees until projected.
@@ -286,6 +293,7 @@ mod tests {
         let traj = Trajectory {
             crs: Some("EPSG:25832".into()),
             gps_week: None,
+            height_datum: trasse_core::HeightDatum::Orthometric,
             epochs: vec![TrajectoryEpoch {
                 time_s: 1.0,
                 easting_m: 500000.125,
@@ -301,6 +309,8 @@ mod tests {
         let back = parse(&traj.to_csv(), Some("EPSG:25832")).unwrap();
         let e = back.epochs[0];
         assert_eq!(back.crs.as_deref(), Some("EPSG:25832"));
+        assert_eq!(back.height_datum, trasse_core::HeightDatum::Orthometric, "the header names the datum");
+        assert_eq!(parse("x,y,height\n1,2,3\n", None).unwrap().height_datum, HeightDatum::Unknown);
         assert_eq!(
             (e.easting_m, e.speed_mps, e.sigma_e_m, e.source),
             (500000.125, 10.0, 0.5, TrajectorySource::Fused)

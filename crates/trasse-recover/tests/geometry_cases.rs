@@ -98,7 +98,7 @@ fn drive(road: &Alignment, stop_at_m: f64) -> Trajectory {
             }
         }
     }
-    Trajectory { crs: None, gps_week: None, epochs }
+    Trajectory { crs: None, gps_week: None, height_datum: Default::default(), epochs }
 }
 
 #[test]

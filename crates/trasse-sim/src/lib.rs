@@ -305,7 +305,12 @@ fn build_truth(
         },
         gyro_bias_deg_s,
         gnss_error_m,
-        trajectory: Trajectory { crs: Some(track.crs.clone()), gps_week: Some(options.gps_week), epochs },
+        trajectory: Trajectory {
+            crs: Some(track.crs.clone()),
+            gps_week: Some(options.gps_week),
+            height_datum: trasse_core::HeightDatum::Ellipsoidal,
+            epochs,
+        },
         samples,
     })
 }

@@ -177,7 +177,7 @@ pub fn scenario_trajectory(track: &Track, scenario: Scenario, seed: u64) -> Traj
     }
     let last = pts.last().expect("a sample has points");
     push(t_s, x, y, last.station_m, last_heading);
-    Trajectory { crs: Some(track.crs.clone()), gps_week: None, epochs }
+    Trajectory { crs: Some(track.crs.clone()), gps_week: None, height_datum: Default::default(), epochs }
 }
 
 /// Writes `<out_dir>/<scenario>.csv` (trajectory CSV) and `<scenario>.truth.json`

@@ -50,6 +50,10 @@ pub struct SettingsArgs {
     /// Skip and count malformed lines instead of stopping at the first
     #[arg(long)]
     pub lenient: bool,
+    /// Height datum of the outputs: orthometric (GNSS height minus the receiver's geoid
+    /// separation; the default where the drive's GGA gives one) or ellipsoidal (WGS 84)
+    #[arg(long, value_name = "DATUM", value_parser = ["orthometric", "ellipsoidal"])]
+    pub heights: Option<String>,
 }
 
 impl SettingsArgs {
@@ -90,6 +94,7 @@ impl SettingsArgs {
             source,
             lenient: self.lenient,
             design_speed_kmh: self.design_speed,
+            heights: self.heights.as_deref().and_then(trasse_core::HeightDatum::parse),
         })
     }
 }
@@ -148,7 +153,7 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
     let registry = trasse_cli::registry::build();
     pipeline::check_formats(&registry, &args.format).map_err(BadInput)?;
     let bar = progress_bar(4 + args.format.len() as u64, args.quiet);
-    bar.set_prefix(short_name(&args.drive));
+    bar.set_prefix(trasse_import::drive_id(&args.drive).unwrap_or_else(|| short_name(&args.drive)));
     let on_stage = |s: Stage| {
         if s != Stage::Checksums {
             bar.inc(1);

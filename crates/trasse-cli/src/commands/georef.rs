@@ -38,6 +38,13 @@ pub struct Args {
     /// Skip and count malformed lines instead of stopping at the first
     #[arg(long)]
     pub lenient: bool,
+    /// Height datum: orthometric (GNSS height minus the receiver's geoid separation; the
+    /// default where the drive's GGA gives one) or ellipsoidal (WGS 84)
+    #[arg(long, value_name = "DATUM", default_value = "orthometric", value_parser = ["orthometric", "ellipsoidal"])]
+    pub heights: String,
+    /// No summary on stderr (errors still go there)
+    #[arg(long, short)]
+    pub quiet: bool,
 }
 
 pub fn run(args: &Args) -> anyhow::Result<()> {
@@ -59,6 +66,8 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
         source,
         crs: args.crs.clone().or_else(|| drive.crs.clone()),
         init_from_reference: args.init_from_reference,
+        heights: trasse_core::HeightDatum::parse(&args.heights)
+            .unwrap_or(trasse_core::HeightDatum::Orthometric),
         ..GeorefOptions::default()
     };
     let g = georeference(&drive.streams, &van, &options)
@@ -72,17 +81,20 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
     if let Some(p) = &args.report {
         write_bytes_atomically(p, &serde_json::to_vec_pretty(&g.report)?)?;
     }
-    eprint!("{}", summary(&g.report, &args.out));
+    if !args.quiet {
+        eprint!("{}", summary(&g.report, &args.out));
+    }
     Ok(())
 }
 
 /// A few lines on what was done.
 fn summary(r: &GeorefReport, out: &std::path::Path) -> String {
     let mut s = format!(
-        "{} epochs ({}) in {} → {}\n",
+        "{} epochs ({}) in {}, {} heights → {}\n",
         r.epochs,
         r.source.as_str(),
         r.crs.as_deref().unwrap_or("a local frame"),
+        r.height_datum.as_str(),
         out.display()
     );
     if let Some(f) = &r.fusion {

@@ -45,8 +45,14 @@ pub fn check_drive_dir(
     rerun: &dyn Fn(&str) -> String,
     all: Option<String>,
 ) -> Result<(), BadInput> {
+    if !dir.exists() {
+        return Err(BadInput(format!("{}: does not exist (give the drive's directory)", dir.display())));
+    }
     if !dir.is_dir() {
-        return Err(BadInput(format!("{}: not a drive directory", dir.display())));
+        return Err(BadInput(format!(
+            "{}: is a file, not a drive directory (give the directory that holds it)",
+            dir.display()
+        )));
     }
     if trasse_cli::batch::is_drive(dir) {
         return Ok(());

@@ -8,11 +8,13 @@
 //! SBET comparison with recovery, and the formats with each other.
 
 pub mod inputs;
+pub mod readme;
 pub mod summary;
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
+use trasse_core::atomic::StagedFiles;
 use trasse_core::registry::{
     CurvatureSample, DriveMetadata, ExportInput, ImportOptions, Registry, SourceFile,
 };
@@ -36,6 +38,9 @@ pub struct Settings {
     pub lenient: bool,
     /// Design speed for the element checks, km/h.
     pub design_speed_kmh: Option<f64>,
+    /// Height datum of the outputs; `None`: orthometric where the drive's GNSS gives the
+    /// geoid separation, else ellipsoidal.
+    pub heights: Option<trasse_core::HeightDatum>,
 }
 
 impl Settings {
@@ -50,6 +55,9 @@ impl Settings {
         m.insert("design_speed_kmh".into(), self.design_speed_kmh.map_or("none".into(), |v| v.to_string()));
         if let Some(v) = &self.van {
             m.insert("van".into(), v.display().to_string());
+        }
+        if let Some(h) = self.heights {
+            m.insert("heights".into(), h.as_str().into());
         }
         m
     }
@@ -274,6 +282,7 @@ fn process_imported_drive(
     let options = GeorefOptions {
         source: choose_source(streams, settings.source),
         crs: settings.crs.clone().or_else(|| imported.crs.clone()),
+        heights: settings.heights.unwrap_or(trasse_core::HeightDatum::Orthometric),
         ..GeorefOptions::default()
     };
     let (geo, georef_s) = timed(|| georeference(streams, &imported.van, &options));
@@ -288,7 +297,7 @@ fn process_imported_drive(
     };
     let ((rec, recover_s), accuracy) = rayon::join(
         || timed(|| recover(&geo.trajectory, &ropts)),
-        || summary::accuracy_vs_reference(&geo.trajectory, streams),
+        || summary::accuracy_vs_reference(&geo.trajectory, streams, summary::reference_name(dir)),
     );
     timings.recover_s = recover_s;
     let rec = rec.map_err(stage_error(dir, Stage::Recover))?;
@@ -296,6 +305,7 @@ fn process_imported_drive(
     let mut settings_map = settings.to_map();
     settings_map.insert(INPUT_DIGEST_KEY.into(), digest.clone());
     settings_map.insert("trajectory_source".into(), geo.report.source.as_str().into());
+    settings_map.insert("height_datum".into(), geo.trajectory.height_datum.as_str().into());
     let ep = &geo.trajectory.epochs;
     let warnings = summary::warnings(&imported.diagnostics, &geo.report);
     let meta = DriveMetadata {
@@ -350,9 +360,15 @@ pub fn check_formats(registry: &Registry, formats: &[String]) -> Result<(), Stri
     Ok(())
 }
 
-/// Writes `formats` of the drive into `out_dir`, side by side (each file atomically);
-/// `progress` is called with each format as it starts. Formats must have passed
-/// [`check_formats`]. On failure the error is the first failed format's, in the order given.
+/// Writes `formats` of the drive into `out_dir`, all or nothing: every exporter's
+/// [`check`](trasse_core::registry::Exporter::check) runs first, then each output is
+/// staged beside its target ([`StagedFiles`]: a copy of an existing file, so the
+/// GeoPackage upserts into the copy) and written there, the formats side by side;
+/// only when every format succeeded are all renamed into place. A failure leaves the
+/// earlier outputs byte-identical and no temporary file. `progress` is called with each
+/// format as it starts. Formats must have passed [`check_formats`]. On failure the
+/// error is the first failed format's, in the order given. Beside the formats goes
+/// `<id>.README.txt` ([`readme`]), staged and renamed with them (format `readme`).
 pub fn export_drive(
     p: &Processed,
     registry: &Registry,
@@ -363,16 +379,69 @@ pub fn export_drive(
     use rayon::prelude::*;
     let input = p.input();
     let fail = |source| Box::new(StageError { drive: p.drive_id.clone(), stage: Stage::Export, source });
-    let written: Vec<StageResult<Written>> = formats
-        .par_iter()
+    let targets: Vec<(&String, &dyn trasse_core::registry::Exporter, PathBuf)> = formats
+        .iter()
         .map(|f| {
-            progress(f);
             let exporter = registry.exporter(f).expect("formats checked before");
             let path = out_dir.join(format!("{}.{}", p.drive_id, exporter.extension()));
-            exporter.export(&input, &path).map_err(fail)?;
-            let bytes = std::fs::metadata(&path).map(|m| m.len()).unwrap_or(0);
-            Ok(Written { format: f.clone(), path, bytes })
+            (f, exporter, path)
         })
         .collect();
-    written.into_iter().collect()
+    for (_, exporter, path) in &targets {
+        exporter.check(&input, path).map_err(fail)?;
+    }
+    let mut staged = StagedFiles::new();
+    let mut temps = Vec::with_capacity(targets.len());
+    for (_, _, path) in &targets {
+        temps.push(staged.stage(path).map_err(fail)?);
+    }
+    let written: Vec<StageResult<()>> = targets
+        .par_iter()
+        .zip(&temps)
+        .map(|((f, exporter, path), temp)| {
+            progress(f);
+            exporter.export(&input, temp).map_err(|e| fail(named_as_target(e, temp, path)))
+        })
+        .collect();
+    written.into_iter().collect::<StageResult<Vec<()>>>()?;
+    let mut outputs: Vec<(String, PathBuf)> =
+        targets.into_iter().map(|(f, _, path)| (f.clone(), path)).collect();
+    if !outputs.is_empty() {
+        // The README that explains the files, renamed with them.
+        let path = out_dir.join(format!("{}.{}", p.drive_id, readme::README_EXTENSION));
+        let names: Vec<String> = outputs
+            .iter()
+            .filter_map(|(_, path)| path.file_name().map(|n| n.to_string_lossy().into_owned()))
+            .collect();
+        let temp = staged.stage(&path).map_err(fail)?;
+        std::fs::write(&temp, readme::readme_text(p, &names))
+            .map_err(|e| fail(trasse_core::Error::io(&path, e)))?;
+        outputs.push(("readme".into(), path));
+    }
+    staged.commit().map_err(fail)?;
+    Ok(outputs
+        .into_iter()
+        .map(|(format, path)| {
+            let bytes = std::fs::metadata(&path).map(|m| m.len()).unwrap_or(0);
+            Written { format, path, bytes }
+        })
+        .collect())
+}
+
+/// An exporter's error about the staged file `temp` (or its own temporary beside it),
+/// told of the output `target` the user knows.
+fn named_as_target(e: trasse_core::Error, temp: &Path, target: &Path) -> trasse_core::Error {
+    let temp_text = temp.display().to_string();
+    match e {
+        trasse_core::Error::Io { path, source }
+            if path.display().to_string().starts_with(&temp_text) || path.file_name() == temp.file_name() =>
+        {
+            trasse_core::Error::Io { path: target.to_path_buf(), source }
+        }
+        trasse_core::Error::Invalid { what, why } => trasse_core::Error::Invalid {
+            what: what.replace(&temp_text, &target.display().to_string()),
+            why: why.replace(&temp_text, &target.display().to_string()),
+        },
+        other => other,
+    }
 }

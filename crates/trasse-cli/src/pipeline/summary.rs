@@ -7,7 +7,7 @@ use trasse_core::crs::Crs;
 use trasse_core::registry::{AccuracyFigure, SummaryTable};
 use trasse_core::stream::{DriveStreams, ReferenceEpoch};
 use trasse_core::{Result, Trajectory, TrajectorySource};
-use trasse_georef::pipeline::GeorefReport;
+use trasse_georef::pipeline::{apply_height_datum, GeorefReport};
 use trasse_georef::reference::{reference_trajectory, unwrap_angles};
 use trasse_georef::resample::resample;
 use trasse_import::diagnostics::{DriveDiagnostics, StreamDiagnostics};
@@ -151,6 +151,21 @@ fn quantile(v: &[f64], q: f64) -> f64 {
 /// Slower than this, headings are not compared (at a standstill they mean nothing).
 const MIN_HEADING_SPEED_MPS: f64 = 1.0;
 
+/// Shortest step between the reference's neighbouring points whose azimuth is its
+/// direction of travel, m (1 cm of noise over 0.5 m is 1°; a 10 Hz trajectory at
+/// 5 m/s steps 1 m over two epochs).
+const MIN_TRACK_STEP_M: f64 = 0.5;
+
+/// The name of the drive's reference trajectory in labels: comma2k19's fused
+/// `global_pose` for a comma2k19 segment, else the Applanix SBET.
+pub fn reference_name(dir: &std::path::Path) -> &'static str {
+    if trasse_import::comma2k19::is_segment(dir) {
+        "comma2k19 global_pose"
+    } else {
+        "SBET"
+    }
+}
+
 /// Position, height and heading differences of `t` to the drive's SBET at `t`'s epochs
 /// inside the SBET's time span (the SBET linearly interpolated, eq. 6.2; headings
 /// unwrapped first). Empty when the drive has no SBET, the trajectory *is* the SBET, or
@@ -160,7 +175,19 @@ const MIN_HEADING_SPEED_MPS: f64 = 1.0;
 /// at the trajectory's epochs first and only those points are projected: projecting
 /// every SBET record cost 5–20 times as many projections, and over one SBET interval
 /// (< 1 m) the projection is linear far below a micrometre.
-pub fn accuracy_vs_reference(t: &Trajectory, streams: &DriveStreams) -> Result<Vec<AccuracyFigure>> {
+///
+/// `reference` names the reference in the figures' details (see [`reference_name`]).
+/// Heights are compared in the trajectory's datum (the reference reduced by the same
+/// geoid separation). Headings are compared with the reference's *direction of travel*
+/// (the grid azimuth between its neighbouring interpolated positions), not its heading
+/// column: the trajectory's heading is a direction of travel too, and a reference's
+/// attitude heading may differ from it (comma2k19's `global_pose` orientation points
+/// 0.9° off its own track).
+pub fn accuracy_vs_reference(
+    t: &Trajectory,
+    streams: &DriveStreams,
+    reference: &str,
+) -> Result<Vec<AccuracyFigure>> {
     let is_reference = t.epochs.iter().all(|e| e.source == TrajectorySource::Reference);
     let Some(crs_name) = t.crs.as_deref() else { return Ok(vec![]) };
     if streams.reference.len() < 2 || is_reference || t.epochs.is_empty() {
@@ -200,23 +227,34 @@ pub fn accuracy_vs_reference(t: &Trajectory, streams: &DriveStreams) -> Result<V
             rate_rad_s: [0.0; 3],
         })
         .collect();
-    let r = reference_trajectory(&at, &Crs::parse(crs_name)?, t.gps_week)?;
+    let mut r = reference_trajectory(&at, &Crs::parse(crs_name)?, t.gps_week)?;
+    let _ = apply_height_datum(&mut r, &streams.gnss, t.height_datum);
     let (mut horiz, mut height, mut heading) = (Vec::new(), Vec::new(), Vec::new());
-    for (&k, r) in covered.iter().zip(&r.epochs) {
+    let re = &r.epochs;
+    for (i, (&k, r)) in covered.iter().zip(re).enumerate() {
         let e = &t.epochs[k];
         horiz.push((e.easting_m - r.easting_m).hypot(e.northing_m - r.northing_m));
         if e.height_m.is_finite() && r.height_m.is_finite() {
             height.push(e.height_m - r.height_m);
         }
-        if e.heading_rad.is_finite() && r.heading_rad.is_finite() && e.speed_mps > MIN_HEADING_SPEED_MPS {
-            heading.push(wrap_pi(e.heading_rad - r.heading_rad).to_degrees());
+        // The reference's direction of travel over its neighbours (they are the
+        // trajectory's neighbouring epochs when consecutive).
+        let (a, b) = (&re[i.saturating_sub(1)], &re[(i + 1).min(re.len() - 1)]);
+        let (de, dn) = (b.easting_m - a.easting_m, b.northing_m - a.northing_m);
+        let track_ok = i > 0 && i + 1 < re.len() && covered[i + 1] - covered[i - 1] == 2;
+        if track_ok
+            && e.heading_rad.is_finite()
+            && de.hypot(dn) > MIN_TRACK_STEP_M
+            && e.speed_mps > MIN_HEADING_SPEED_MPS
+        {
+            heading.push(wrap_pi(e.heading_rad - de.atan2(dn)).to_degrees());
         }
     }
     if horiz.is_empty() {
         return Ok(vec![]);
     }
     let source = t.epochs[0].source.as_str();
-    let detail = |n: usize| format!("{source} trajectory vs SBET at {n} epochs");
+    let detail = |n: usize| format!("{source} trajectory vs {reference} at {n} epochs");
     let fig = |quantity: &str, value: f64, unit: &str, n: usize| AccuracyFigure {
         quantity: quantity.into(),
         value,
@@ -232,9 +270,15 @@ pub fn accuracy_vs_reference(t: &Trajectory, streams: &DriveStreams) -> Result<V
         out.push(fig("height difference RMS", rms(&height), "m", height.len()));
     }
     if !heading.is_empty() {
-        out.push(fig("heading difference RMS (moving)", rms(&heading), "deg", heading.len()));
+        let n = heading.len();
+        let detail = format!("{source} trajectory vs the direction of travel of {reference} at {n} epochs");
         let abs: Vec<f64> = heading.iter().map(|h| h.abs()).collect();
-        out.push(fig("heading difference max (moving)", quantile(&abs, 1.0), "deg", heading.len()));
+        for (quantity, value) in [
+            ("heading difference RMS (moving)", rms(&heading)),
+            ("heading difference max (moving)", quantile(&abs, 1.0)),
+        ] {
+            out.push(AccuracyFigure { detail: detail.clone(), ..fig(quantity, value, "deg", n) });
+        }
     }
     Ok(out)
 }

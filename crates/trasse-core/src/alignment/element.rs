@@ -220,9 +220,13 @@ impl Element {
             .then(|| (self.length_m / (self.curvature_end_per_m - self.curvature_start_per_m).abs()).sqrt())
     }
 
-    /// Sense of rotation (`None` for lines).
+    /// Sense of rotation (`None` for lines), as LandXML's `rot` means it: the direction
+    /// the curve turns. A clothoid through κ = 0 (an S-shaped reverse spiral) turns both
+    /// ways: LandXML gets it as two spirals, each with its own `rot`; this is the sense
+    /// of its *start* (the first of the two), and [`rotation_end`](Self::rotation_end)
+    /// that of its end.
     pub fn rotation(&self) -> Option<Rotation> {
-        let k = if self.curvature_start_per_m.abs() >= self.curvature_end_per_m.abs() {
+        let k = if self.inflects() || self.curvature_start_per_m.abs() >= self.curvature_end_per_m.abs() {
             self.curvature_start_per_m
         } else {
             self.curvature_end_per_m
@@ -232,6 +236,21 @@ impl Element {
             _ if k > 0.0 => Some(Rotation::Ccw),
             _ => Some(Rotation::Cw),
         }
+    }
+
+    /// Sense of rotation at the end: [`rotation`](Self::rotation) except for a clothoid
+    /// through κ = 0, whose end turns the other way.
+    pub fn rotation_end(&self) -> Option<Rotation> {
+        match (self.rotation(), self.inflects()) {
+            (Some(Rotation::Ccw), true) => Some(Rotation::Cw),
+            (Some(Rotation::Cw), true) => Some(Rotation::Ccw),
+            (r, _) => r,
+        }
+    }
+
+    /// Whether the element is a clothoid whose curvature changes sign (an inflection).
+    pub fn inflects(&self) -> bool {
+        self.kind == ElementKind::Clothoid && self.curvature_start_per_m * self.curvature_end_per_m < 0.0
     }
 
     /// Centre of an arc (`None` for other kinds).

@@ -21,8 +21,8 @@ use crate::van::VanProfile;
 use crate::wheels::Period;
 use serde::Serialize;
 use trasse_core::crs::{Crs, CrsBackend};
-use trasse_core::stream::DriveStreams;
-use trasse_core::{Error, Result, Trajectory, TrajectoryEpoch, TrajectorySource};
+use trasse_core::stream::{DriveStreams, GnssFix};
+use trasse_core::{Error, HeightDatum, Result, Trajectory, TrajectoryEpoch, TrajectorySource};
 
 /// Where the pitch for the gravity term, the horizontal reduction and the gyro
 /// correction comes from.
@@ -58,6 +58,10 @@ pub struct GeorefOptions {
     pub init_from_reference: bool,
     /// Distance of the initial GNSS alignment, m.
     pub align_distance_m: f64,
+    /// The height datum wanted: orthometric (the default) reduces ellipsoidal heights by
+    /// the GNSS receiver's geoid separation where the drive has one
+    /// ([`apply_height_datum`]); ellipsoidal keeps them.
+    pub heights: HeightDatum,
 }
 
 impl Default for GeorefOptions {
@@ -73,6 +77,7 @@ impl Default for GeorefOptions {
             gnss: GnssTuning::default(),
             init_from_reference: false,
             align_distance_m: 300.0,
+            heights: HeightDatum::Orthometric,
         }
     }
 }
@@ -104,6 +109,8 @@ pub struct GeorefReport {
     pub fusion: Option<FusionReport>,
     /// Fixes not used as measurements.
     pub gnss_skipped: GnssSkipped,
+    /// What the trajectory's heights are above.
+    pub height_datum: HeightDatum,
     /// Things the user should know.
     pub warnings: Vec<String>,
 }
@@ -162,6 +169,10 @@ pub fn georeference(
     options: &GeorefOptions,
 ) -> Result<Georeferenced> {
     let mut g = georeference_unchecked(streams, van, options)?;
+    if let Some(w) = apply_height_datum(&mut g.trajectory, &streams.gnss, options.heights) {
+        g.report.warnings.push(w);
+    }
+    g.report.height_datum = g.trajectory.height_datum;
     if let Some(w) = grid_scale_warning(&g.trajectory, options.crs_backend)? {
         g.report.warnings.push(w);
     }
@@ -198,6 +209,44 @@ pub fn georeference(
         }
     }
     Ok(g)
+}
+
+/// Puts the ellipsoidal heights of `t` into the `wanted` datum. Orthometric: each
+/// epoch's height minus the geoid separation N the GNSS receiver reported (GGA field
+/// 11), interpolated linearly in time between the fixes that carry one and held beyond
+/// the first and last (N changes by centimetres over kilometres). A drive without any
+/// separation keeps its ellipsoidal heights, with the warning returned; a trajectory not
+/// in ellipsoidal heights (a local frame) is left as it is.
+pub fn apply_height_datum(t: &mut Trajectory, gnss: &[GnssFix], wanted: HeightDatum) -> Option<String> {
+    if t.height_datum != HeightDatum::Ellipsoidal || wanted != HeightDatum::Orthometric {
+        return None;
+    }
+    let (times, sep): (Vec<f64>, Vec<f64>) = gnss
+        .iter()
+        .filter(|f| f.time_s.is_finite() && f.geoid_separation_m.is_finite())
+        .map(|f| (f.time_s, f.geoid_separation_m))
+        .unzip();
+    if times.is_empty() {
+        return Some(
+            "the GNSS data give no geoid separation: heights are ellipsoidal (WGS 84), not orthometric \
+             (--heights ellipsoidal says so without this warning)"
+                .into(),
+        );
+    }
+    let mut k = 0;
+    for e in &mut t.epochs {
+        while k + 1 < times.len() && times[k + 1] <= e.time_s {
+            k += 1;
+        }
+        let n = if e.time_s <= times[0] || k + 1 == times.len() {
+            sep[k]
+        } else {
+            sep[k] + (sep[k + 1] - sep[k]) * (e.time_s - times[k]) / (times[k + 1] - times[k])
+        };
+        e.height_m -= n;
+    }
+    t.height_datum = HeightDatum::Orthometric;
+    None
 }
 
 /// The warning for a trajectory whose CRS distorts lengths at its first epoch by more
@@ -241,6 +290,7 @@ fn georeference_unchecked(
         initial_alignment: None,
         fusion: None,
         gnss_skipped: GnssSkipped::default(),
+        height_datum: HeightDatum::Unknown,
         warnings: vec![],
     };
     match options.source {
@@ -363,10 +413,18 @@ fn georeference_unchecked(
         initial_alignment: alignment,
         fusion: Some(fused.report),
         gnss_skipped: skipped,
+        height_datum: HeightDatum::Unknown,
         warnings,
     };
     Ok(Georeferenced {
-        trajectory: Trajectory { crs: crs.map(|c| c.name()), gps_week: week, epochs },
+        trajectory: Trajectory {
+            // Heights from GNSS (or nothing, in a local frame) are ellipsoidal until
+            // [`apply_height_datum`] reduces them.
+            height_datum: if crs.is_some() { HeightDatum::Ellipsoidal } else { HeightDatum::Unknown },
+            crs: crs.map(|c| c.name()),
+            gps_week: week,
+            epochs,
+        },
         report,
     })
 }

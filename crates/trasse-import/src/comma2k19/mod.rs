@@ -166,10 +166,9 @@ pub fn import_segment(dir: &Path, options: &ImportOptions) -> Result<CommaSegmen
     let (imu_p, imu, imu_st) = imu(dir, &clock, lenient)?;
     let (gnss_p, gnss, gnss_st) = gnss(dir, week0, lenient)?;
 
-    let segment = dir.file_name().and_then(|s| s.to_str()).unwrap_or("segment");
     let route = dir.parent().and_then(|p| p.file_name()).and_then(|s| s.to_str()).unwrap_or("route");
     let streams = DriveStreams {
-        drive_id: format!("{route}--{segment}"),
+        drive_id: segment_id(dir),
         gps_week: Some(week0 as u16),
         abs,
         imu,
@@ -292,6 +291,7 @@ fn gnss(dir: &Path, week0: f64, lenient: bool) -> Result<(PathBuf, Vec<GnssFix>,
             lat_deg: if has_fix { r[0] } else { nan },
             lon_deg: if has_fix { r[1] } else { nan },
             height_m: if has_fix { r[4] } else { nan },
+            geoid_separation_m: nan,
             hdop: nan,
             satellites: 0,
             speed_mps: if has_fix { r[2] } else { nan },
@@ -300,6 +300,13 @@ fn gnss(dir: &Path, week0: f64, lenient: bool) -> Result<(PathBuf, Vec<GnssFix>,
     }
     st.records = out.len() as u64;
     Ok((p, out, st))
+}
+
+/// The drive id of the segment in `dir`: `<route>--<segment>`.
+pub fn segment_id(dir: &Path) -> String {
+    let segment = dir.file_name().and_then(|s| s.to_str()).unwrap_or("segment");
+    let route = dir.parent().and_then(|p| p.file_name()).and_then(|s| s.to_str()).unwrap_or("route");
+    format!("{route}--{segment}")
 }
 
 /// The comma2k19 importer: given a segment directory it delivers the fused

@@ -1,0 +1,90 @@
+//! Heights in the agency's datum (issue 20): orthometric by default where the GGA
+//! gives the geoid separation, ellipsoidal on request or where nothing gives it.
+
+mod common;
+use common::*;
+use std::path::Path;
+use trasse_core::{HeightDatum, TrajectorySource};
+use trasse_georef::pipeline::{georeference, GeorefOptions};
+
+#[test]
+fn heights_are_orthometric_by_the_receivers_geoid_separation() {
+    // The simulator writes GGA altitude = ellipsoidal truth − 48.0 m, separation 48.0 m.
+    let d = sim_drive("short.toml", 7, 3.0);
+    let n_m = d.truth.errors.geoid_separation_m;
+    assert_eq!(n_m, 48.0);
+    let truth = TruthSeries::new(&d.truth.trajectory);
+    let run = |source, heights| {
+        let o = GeorefOptions { crs: d.imported.crs.clone(), source, heights, ..Default::default() };
+        georeference(&d.imported.streams, &d.imported.van, &o).unwrap()
+    };
+    // The reference (SBET) carries the true heights: orthometric = truth − N to 0.1 m.
+    let r = run(TrajectorySource::Reference, HeightDatum::Orthometric);
+    assert_eq!(r.trajectory.height_datum, HeightDatum::Orthometric);
+    assert_eq!(r.report.height_datum, HeightDatum::Orthometric);
+    let worst = r
+        .trajectory
+        .epochs
+        .iter()
+        .filter_map(|e| truth.height_error(e.time_s, e.height_m + n_m))
+        .fold(0.0f64, |m, x| m.max(x.abs()));
+    assert!(worst < 0.1, "reference heights {worst} m off the orthometric truth");
+    // The fused trajectory: the same epochs 48.0 m lower than its ellipsoidal heights,
+    // and no farther from the orthometric truth than the GNSS fixes (σ 2 m, τ 100 s).
+    let ortho = run(TrajectorySource::Fused, HeightDatum::Orthometric);
+    let ell = run(TrajectorySource::Fused, HeightDatum::Ellipsoidal);
+    assert_eq!(ell.trajectory.height_datum, HeightDatum::Ellipsoidal);
+    assert!(ortho.report.warnings.iter().all(|w| !w.contains("geoid")), "{:?}", ortho.report.warnings);
+    for (o, e) in ortho.trajectory.epochs.iter().zip(&ell.trajectory.epochs) {
+        assert!((e.height_m - o.height_m - n_m).abs() < 1e-9, "{} vs {}", o.height_m, e.height_m);
+    }
+    let err: Vec<f64> = ortho
+        .trajectory
+        .epochs
+        .iter()
+        .filter_map(|e| truth.height_error(e.time_s, e.height_m + n_m))
+        .collect();
+    let raw = raw_gnss_height_rms(&d, &truth);
+    eprintln!("fused orthometric heights: RMS {:.3} m off the truth, the GNSS fixes {raw:.3} m", rms(&err));
+    assert!(rms(&err) <= raw, "RMS {} vs the fixes' {raw}", rms(&err));
+}
+
+#[test]
+fn comma2k19_heights_stay_ellipsoidal_and_say_so() {
+    let dir = Path::new(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../../shared/data/real/comma2k19-example1/b0c9d2329ad1606b_2018-08-02--08-34-47/40"
+    ));
+    if !dir.is_dir() {
+        eprintln!("skipping: {} not found", dir.display());
+        return;
+    }
+    let drive = trasse_import::import_drive(dir, &Default::default()).unwrap();
+    assert!(drive.streams.gnss.iter().all(|f| f.geoid_separation_m.is_nan()));
+    let o = GeorefOptions { source: TrajectorySource::Gnss, ..Default::default() };
+    let g = georeference(&drive.streams, &drive.van, &o).unwrap();
+    assert_eq!(g.trajectory.height_datum, HeightDatum::Ellipsoidal);
+    assert!(g.report.warnings.iter().any(|w| w.contains("no geoid separation")), "{:?}", g.report.warnings);
+    // The u-blox altitude is ellipsoidal like global_pose's (measured: 1.1 m apart on
+    // average; an altitude above sea level would be ≈ 32 m above it in San Francisco).
+    let pose = georeference(
+        &drive.streams,
+        &drive.van,
+        &GeorefOptions { source: TrajectorySource::Reference, ..Default::default() },
+    )
+    .unwrap();
+    let t: Vec<f64> = pose.trajectory.epochs.iter().map(|e| e.time_s).collect();
+    let h: Vec<f64> = pose.trajectory.epochs.iter().map(|e| e.height_m).collect();
+    let d: Vec<f64> = g
+        .trajectory
+        .epochs
+        .iter()
+        .filter_map(|e| Some(e.height_m - trasse_georef::resample::interpolate(&t, &h, e.time_s)?))
+        .collect();
+    let mean = d.iter().sum::<f64>() / d.len() as f64;
+    assert!(mean.abs() < 3.0, "u-blox altitude {mean} m off global_pose's ellipsoidal height");
+    // Asked for ellipsoidal heights, no warning.
+    let o = GeorefOptions { heights: HeightDatum::Ellipsoidal, ..o };
+    let quiet = georeference(&drive.streams, &drive.van, &o).unwrap();
+    assert!(quiet.report.warnings.iter().all(|w| !w.contains("geoid")), "{:?}", quiet.report.warnings);
+}
