@@ -80,4 +80,8 @@ fn inspect_reads_the_comma2k19_segment() {
     assert_eq!(j["layout"], "comma2k19");
     assert_eq!(j["streams"]["reference"]["records"], 1200);
     assert_eq!(j["streams"]["gnss"]["records"], 579);
+    // The CAN wheel speeds arrive bunched (2-26 ms apart, median 11 ms): jitter, not the
+    // 694 gaps of a 1.5-median rule; the u-blox's 19 missing 10 Hz fixes are gaps.
+    assert_eq!(j["streams"]["abs"]["gaps"], 0);
+    assert_eq!(j["streams"]["gnss"]["gaps"], 19);
 }

@@ -8,7 +8,7 @@ use trasse_core::registry::{AccuracyFigure, SummaryTable};
 use trasse_core::stream::{DriveStreams, ReferenceEpoch};
 use trasse_core::{Result, Trajectory, TrajectorySource};
 use trasse_georef::pipeline::{apply_height_datum, GeorefReport};
-use trasse_georef::reference::{reference_trajectory, unwrap_angles};
+use trasse_georef::reference::reference_trajectory;
 use trasse_georef::resample::resample;
 use trasse_import::diagnostics::{DriveDiagnostics, StreamDiagnostics};
 
@@ -151,11 +151,6 @@ fn quantile(v: &[f64], q: f64) -> f64 {
 /// Slower than this, headings are not compared (at a standstill they mean nothing).
 const MIN_HEADING_SPEED_MPS: f64 = 1.0;
 
-/// Shortest step between the reference's neighbouring points whose azimuth is its
-/// direction of travel, m (1 cm of noise over 0.5 m is 1°; a 10 Hz trajectory at
-/// 5 m/s steps 1 m over two epochs).
-const MIN_TRACK_STEP_M: f64 = 0.5;
-
 /// The name of the drive's reference trajectory in labels: comma2k19's fused
 /// `global_pose` for a comma2k19 segment, else the Applanix SBET.
 pub fn reference_name(dir: &std::path::Path) -> &'static str {
@@ -179,7 +174,7 @@ pub fn reference_name(dir: &std::path::Path) -> &'static str {
 /// `reference` names the reference in the figures' details (see [`reference_name`]).
 /// Heights are compared in the trajectory's datum (the reference reduced by the same
 /// geoid separation). Headings are compared with the reference's *direction of travel*
-/// (the grid azimuth between its neighbouring interpolated positions), not its heading
+/// (the azimuth of its velocity, converted to grid like its positions), not its heading
 /// column: the trajectory's heading is a direction of travel too, and a reference's
 /// attitude heading may differ from it (comma2k19's `global_pose` orientation points
 /// 0.9° off its own track).
@@ -207,7 +202,21 @@ pub fn accuracy_vs_reference(
     let lat = col(|r| r.lat_rad);
     let lon = col(|r| r.lon_rad);
     let alt = col(|r| r.alt_m);
-    let hdg = resample(&st, &unwrap_angles(&sbet.iter().map(|r| r.heading_rad).collect::<Vec<_>>()), &times);
+    // The reference's direction of travel (true azimuth of its horizontal velocity; the
+    // velocity components interpolate linearly), not its attitude heading.
+    let (vn, ve): (Vec<f64>, Vec<f64>) = sbet
+        .iter()
+        .map(|r| {
+            let (sw, cw) = r.wander_rad.sin_cos();
+            (r.vel_mps[0] * cw - r.vel_mps[1] * sw, r.vel_mps[0] * sw + r.vel_mps[1] * cw)
+        })
+        .unzip();
+    let (vn, ve) = (resample(&st, &vn, &times), resample(&st, &ve, &times));
+    let hdg: Vec<f64> = vn
+        .iter()
+        .zip(&ve)
+        .map(|(n, e)| if n.hypot(*e) > MIN_HEADING_SPEED_MPS { e.atan2(*n) } else { f64::NAN })
+        .collect();
     // The trajectory epochs the SBET covers, and the SBET there.
     let covered: Vec<usize> =
         (0..times.len()).filter(|&k| lat[k].is_finite() && lon[k].is_finite()).collect();
@@ -230,24 +239,14 @@ pub fn accuracy_vs_reference(
     let mut r = reference_trajectory(&at, &Crs::parse(crs_name)?, t.gps_week)?;
     let _ = apply_height_datum(&mut r, &streams.gnss, t.height_datum);
     let (mut horiz, mut height, mut heading) = (Vec::new(), Vec::new(), Vec::new());
-    let re = &r.epochs;
-    for (i, (&k, r)) in covered.iter().zip(re).enumerate() {
+    for (&k, r) in covered.iter().zip(&r.epochs) {
         let e = &t.epochs[k];
         horiz.push((e.easting_m - r.easting_m).hypot(e.northing_m - r.northing_m));
         if e.height_m.is_finite() && r.height_m.is_finite() {
             height.push(e.height_m - r.height_m);
         }
-        // The reference's direction of travel over its neighbours (they are the
-        // trajectory's neighbouring epochs when consecutive).
-        let (a, b) = (&re[i.saturating_sub(1)], &re[(i + 1).min(re.len() - 1)]);
-        let (de, dn) = (b.easting_m - a.easting_m, b.northing_m - a.northing_m);
-        let track_ok = i > 0 && i + 1 < re.len() && covered[i + 1] - covered[i - 1] == 2;
-        if track_ok
-            && e.heading_rad.is_finite()
-            && de.hypot(dn) > MIN_TRACK_STEP_M
-            && e.speed_mps > MIN_HEADING_SPEED_MPS
-        {
-            heading.push(wrap_pi(e.heading_rad - de.atan2(dn)).to_degrees());
+        if e.heading_rad.is_finite() && r.heading_rad.is_finite() && e.speed_mps > MIN_HEADING_SPEED_MPS {
+            heading.push(wrap_pi(e.heading_rad - r.heading_rad).to_degrees());
         }
     }
     if horiz.is_empty() {
