@@ -166,4 +166,25 @@ fn failures_are_isolated_and_changes_are_redone() {
     trasse(&with_crs);
     assert_eq!(summary(&out_dir)["converted"], 2);
     assert_eq!(check_db(&db), ["sim-short-seed1", "sim-short-seed2"]);
+
+    // A database in EPSG:25832 takes no drive in EPSG:31467: each drive fails before any
+    // of its files is written, and the earlier files stay as they were.
+    let files = |id: &str| -> Vec<Vec<u8>> {
+        ["xml", "gdf.csv", "adas.csv", "report.html", "README.txt"]
+            .iter()
+            .map(|ext| std::fs::read(out_dir.join(format!("{id}.{ext}"))).unwrap())
+            .collect()
+    };
+    let before = files("sim-short-seed1");
+    let db_before = std::fs::read(&db).unwrap();
+    let mut other_crs = args.to_vec();
+    other_crs.extend(["--crs", "EPSG:31467"]);
+    let out = trasse(&other_crs);
+    assert_eq!(out.status.code(), Some(1), "{}", String::from_utf8_lossy(&out.stderr));
+    let s = summary(&out_dir);
+    assert_eq!(s["failed"], 2, "{s}");
+    let err = s["results"][0]["error"].as_str().unwrap();
+    assert!(err.contains("srs_id 25832"), "{err}");
+    assert_eq!(files("sim-short-seed1"), before, "per-drive files byte-identical");
+    assert_eq!(std::fs::read(&db).unwrap(), db_before, "database unchanged");
 }
