@@ -88,8 +88,12 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
     let rec = recover(&traj, &options)
         .with_context(|| format!("recovering the alignment of {}", args.trajectory.display()))?;
     std::fs::create_dir_all(&args.out).map_err(|e| trasse_core::Error::io(&args.out, e))?;
+    // All outputs or none, as in `convert`: staged beside their targets, renamed together.
+    let mut staged = trasse_core::atomic::StagedFiles::new();
     let json_path = args.out.join(format!("{stem}.alignment.json"));
-    trasse_core::atomic::write_bytes_atomically(&json_path, rec.alignment.to_json().as_bytes())?;
+    let json_temp = staged.stage(&json_path)?;
+    std::fs::write(&json_temp, rec.alignment.to_json().as_bytes())
+        .map_err(|e| trasse_core::Error::io(&json_path, e))?;
     let crs = rec.alignment.crs.clone().or_else(|| traj.crs.clone());
     let alignments = [rec.alignment];
     let input = ExportInput {
@@ -101,12 +105,22 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
         drive: None,
     };
     let mut written = vec![json_path];
-    for f in &formats {
-        let exporter = registry.exporter(f).expect("checked above");
-        let path = args.out.join(format!("{stem}.{}", exporter.extension()));
-        exporter.export(&input, &path).with_context(|| format!("writing {}", path.display()))?;
+    let targets: Vec<_> = formats
+        .iter()
+        .map(|f| {
+            let exporter = registry.exporter(f).expect("checked above");
+            (exporter, args.out.join(format!("{stem}.{}", exporter.extension())))
+        })
+        .collect();
+    for (exporter, path) in &targets {
+        exporter.check(&input, path)?;
+    }
+    for (exporter, path) in targets {
+        let temp = staged.stage(&path)?;
+        exporter.export(&input, &temp).with_context(|| format!("writing {}", path.display()))?;
         written.push(path);
     }
+    staged.commit()?;
     let a = &alignments[0];
     eprintln!(
         "{}: {} elements over {:.1} m, residual RMS {:.3} m{}",
