@@ -56,9 +56,9 @@ impl Settings {
         if let Some(v) = &self.van {
             m.insert("van".into(), v.display().to_string());
         }
-        if let Some(h) = self.heights {
-            m.insert("heights".into(), h.as_str().into());
-        }
+        // Always present: drives a batch wrote before heights had a datum (ellipsoidal)
+        // are redone rather than skipped into a database of mixed datums.
+        m.insert("heights".into(), self.heights.map_or("auto".into(), |h| h.as_str().to_string()));
         m
     }
 }
