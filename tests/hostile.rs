@@ -91,7 +91,7 @@ fn a_drive_id_never_chooses_where_outputs_go() {
     let inputs = files_under(&d);
     assert_eq!(before, inputs, "only the drive's own files lie outside --out");
     let written = files_under(&out);
-    assert_eq!(written.len(), 5, "{written:?}");
+    assert_eq!(written.len(), 6, "the five default formats and the README: {written:?}");
     for p in &written {
         let name = p.file_name().unwrap().to_string_lossy().into_owned();
         assert!(name.starts_with("___.__evil-") && !name.contains(".."), "{name}");

@@ -7,8 +7,8 @@ use trasse_core::crs::Crs;
 use trasse_core::registry::{AccuracyFigure, SummaryTable};
 use trasse_core::stream::{DriveStreams, ReferenceEpoch};
 use trasse_core::{Result, Trajectory, TrajectorySource};
-use trasse_georef::pipeline::GeorefReport;
-use trasse_georef::reference::{reference_trajectory, unwrap_angles};
+use trasse_georef::pipeline::{apply_height_datum, GeorefReport};
+use trasse_georef::reference::reference_trajectory;
 use trasse_georef::resample::resample;
 use trasse_import::diagnostics::{DriveDiagnostics, StreamDiagnostics};
 
@@ -151,6 +151,16 @@ fn quantile(v: &[f64], q: f64) -> f64 {
 /// Slower than this, headings are not compared (at a standstill they mean nothing).
 const MIN_HEADING_SPEED_MPS: f64 = 1.0;
 
+/// The name of the drive's reference trajectory in labels: comma2k19's fused
+/// `global_pose` for a comma2k19 segment, else the Applanix SBET.
+pub fn reference_name(dir: &std::path::Path) -> &'static str {
+    if trasse_import::comma2k19::is_segment(dir) {
+        "comma2k19 global_pose"
+    } else {
+        "SBET"
+    }
+}
+
 /// Position, height and heading differences of `t` to the drive's SBET at `t`'s epochs
 /// inside the SBET's time span (the SBET linearly interpolated, eq. 6.2; headings
 /// unwrapped first). Empty when the drive has no SBET, the trajectory *is* the SBET, or
@@ -160,7 +170,19 @@ const MIN_HEADING_SPEED_MPS: f64 = 1.0;
 /// at the trajectory's epochs first and only those points are projected: projecting
 /// every SBET record cost 5–20 times as many projections, and over one SBET interval
 /// (< 1 m) the projection is linear far below a micrometre.
-pub fn accuracy_vs_reference(t: &Trajectory, streams: &DriveStreams) -> Result<Vec<AccuracyFigure>> {
+///
+/// `reference` names the reference in the figures' details (see [`reference_name`]).
+/// Heights are compared in the trajectory's datum (the reference reduced by the same
+/// geoid separation). Headings are compared with the reference's *direction of travel*
+/// (the azimuth of its velocity, converted to grid like its positions), not its heading
+/// column: the trajectory's heading is a direction of travel too, and a reference's
+/// attitude heading may differ from it (comma2k19's `global_pose` orientation points
+/// 0.9° off its own track).
+pub fn accuracy_vs_reference(
+    t: &Trajectory,
+    streams: &DriveStreams,
+    reference: &str,
+) -> Result<Vec<AccuracyFigure>> {
     let is_reference = t.epochs.iter().all(|e| e.source == TrajectorySource::Reference);
     let Some(crs_name) = t.crs.as_deref() else { return Ok(vec![]) };
     if streams.reference.len() < 2 || is_reference || t.epochs.is_empty() {
@@ -180,7 +202,21 @@ pub fn accuracy_vs_reference(t: &Trajectory, streams: &DriveStreams) -> Result<V
     let lat = col(|r| r.lat_rad);
     let lon = col(|r| r.lon_rad);
     let alt = col(|r| r.alt_m);
-    let hdg = resample(&st, &unwrap_angles(&sbet.iter().map(|r| r.heading_rad).collect::<Vec<_>>()), &times);
+    // The reference's direction of travel (true azimuth of its horizontal velocity; the
+    // velocity components interpolate linearly), not its attitude heading.
+    let (vn, ve): (Vec<f64>, Vec<f64>) = sbet
+        .iter()
+        .map(|r| {
+            let (sw, cw) = r.wander_rad.sin_cos();
+            (r.vel_mps[0] * cw - r.vel_mps[1] * sw, r.vel_mps[0] * sw + r.vel_mps[1] * cw)
+        })
+        .unzip();
+    let (vn, ve) = (resample(&st, &vn, &times), resample(&st, &ve, &times));
+    let hdg: Vec<f64> = vn
+        .iter()
+        .zip(&ve)
+        .map(|(n, e)| if n.hypot(*e) > MIN_HEADING_SPEED_MPS { e.atan2(*n) } else { f64::NAN })
+        .collect();
     // The trajectory epochs the SBET covers, and the SBET there.
     let covered: Vec<usize> =
         (0..times.len()).filter(|&k| lat[k].is_finite() && lon[k].is_finite()).collect();
@@ -200,7 +236,8 @@ pub fn accuracy_vs_reference(t: &Trajectory, streams: &DriveStreams) -> Result<V
             rate_rad_s: [0.0; 3],
         })
         .collect();
-    let r = reference_trajectory(&at, &Crs::parse(crs_name)?, t.gps_week)?;
+    let mut r = reference_trajectory(&at, &Crs::parse(crs_name)?, t.gps_week)?;
+    let _ = apply_height_datum(&mut r, &streams.gnss, t.height_datum);
     let (mut horiz, mut height, mut heading) = (Vec::new(), Vec::new(), Vec::new());
     for (&k, r) in covered.iter().zip(&r.epochs) {
         let e = &t.epochs[k];
@@ -216,7 +253,7 @@ pub fn accuracy_vs_reference(t: &Trajectory, streams: &DriveStreams) -> Result<V
         return Ok(vec![]);
     }
     let source = t.epochs[0].source.as_str();
-    let detail = |n: usize| format!("{source} trajectory vs SBET at {n} epochs");
+    let detail = |n: usize| format!("{source} trajectory vs {reference} at {n} epochs");
     let fig = |quantity: &str, value: f64, unit: &str, n: usize| AccuracyFigure {
         quantity: quantity.into(),
         value,
@@ -232,9 +269,15 @@ pub fn accuracy_vs_reference(t: &Trajectory, streams: &DriveStreams) -> Result<V
         out.push(fig("height difference RMS", rms(&height), "m", height.len()));
     }
     if !heading.is_empty() {
-        out.push(fig("heading difference RMS (moving)", rms(&heading), "deg", heading.len()));
+        let n = heading.len();
+        let detail = format!("{source} trajectory vs the direction of travel of {reference} at {n} epochs");
         let abs: Vec<f64> = heading.iter().map(|h| h.abs()).collect();
-        out.push(fig("heading difference max (moving)", quantile(&abs, 1.0), "deg", heading.len()));
+        for (quantity, value) in [
+            ("heading difference RMS (moving)", rms(&heading)),
+            ("heading difference max (moving)", quantile(&abs, 1.0)),
+        ] {
+            out.push(AccuracyFigure { detail: detail.clone(), ..fig(quantity, value, "deg", n) });
+        }
     }
     Ok(out)
 }
