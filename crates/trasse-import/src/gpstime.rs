@@ -4,50 +4,16 @@
 //! inserted 18 since (IERS Bulletin C; none announced after 2017-01-01 as of 2025).
 //! Day counts come from [`trasse_core::calendar`].
 
-pub use trasse_core::calendar::{civil_from_days, days_from_civil};
+pub use trasse_core::calendar::{civil_from_days, days_from_civil, gps_minus_utc_s, GPS_EPOCH_DAYS};
 
 /// Seconds per GPS week.
 pub const WEEK_S: f64 = 604_800.0;
-
-/// GPS − UTC in seconds from each UTC date on (the leap second was inserted at the
-/// end of the day before). Source: IERS Bulletin C / USNO tai-utc table.
-const LEAP_TABLE: [((i32, u32, u32), i32); 18] = [
-    ((1981, 7, 1), 1),
-    ((1982, 7, 1), 2),
-    ((1983, 7, 1), 3),
-    ((1985, 7, 1), 4),
-    ((1988, 1, 1), 5),
-    ((1990, 1, 1), 6),
-    ((1991, 1, 1), 7),
-    ((1992, 7, 1), 8),
-    ((1993, 7, 1), 9),
-    ((1994, 7, 1), 10),
-    ((1996, 1, 1), 11),
-    ((1997, 7, 1), 12),
-    ((1999, 1, 1), 13),
-    ((2006, 1, 1), 14),
-    ((2009, 1, 1), 15),
-    ((2012, 7, 1), 16),
-    ((2015, 7, 1), 17),
-    ((2017, 1, 1), 18),
-];
-
-/// Days from 1970-01-01 to the GPS epoch 1980-01-06.
-pub const GPS_EPOCH_DAYS: i64 = 3657;
 
 /// Whether a civil date exists (month 1–12, day within the month).
 pub fn valid_date(year: i32, month: u32, day: u32) -> bool {
     (1..=12).contains(&month)
         && day >= 1
         && civil_from_days(days_from_civil(year, month, day)) == (year, month, day)
-}
-
-/// GPS − UTC in seconds on a UTC date; `None` before the GPS epoch.
-pub fn gps_minus_utc_s(year: i32, month: u32, day: u32) -> Option<i32> {
-    if days_from_civil(year, month, day) < GPS_EPOCH_DAYS {
-        return None;
-    }
-    Some(LEAP_TABLE.iter().rev().find(|(d, _)| (year, month, day) >= *d).map_or(0, |(_, s)| *s))
 }
 
 /// GPS seconds since the GPS epoch of a UTC date and seconds of that day.

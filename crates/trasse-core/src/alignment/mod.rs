@@ -11,10 +11,12 @@ mod element;
 pub mod integrate;
 mod polyline;
 mod profile;
+mod stationing;
 mod vertical;
 
 pub use element::{Element, ElementKind, ElementQuality, Pose, Rotation};
 pub use profile::{Profile, Pvi};
+pub use stationing::station_label;
 pub use vertical::{VerticalElement, VerticalKind};
 
 use crate::error::{Error, Result};
