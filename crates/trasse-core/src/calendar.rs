@@ -94,13 +94,7 @@ pub fn gps_to_utc_iso(gps_week: u16, seconds_of_week: f64) -> Option<String> {
     let (y, m, d) = date_of(unix_ms);
     let ms = unix_ms.rem_euclid(86_400_000);
     let s = ms / 1000;
-    Some(format!(
-        "{y:04}-{m:02}-{d:02}T{:02}:{:02}:{:02}.{:03}Z",
-        s / 3600,
-        s / 60 % 60,
-        s % 60,
-        ms % 1000
-    ))
+    Some(format!("{y:04}-{m:02}-{d:02}T{:02}:{:02}:{:02}.{:03}Z", s / 3600, s / 60 % 60, s % 60, ms % 1000))
 }
 
 #[cfg(test)]

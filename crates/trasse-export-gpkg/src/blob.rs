@@ -6,8 +6,9 @@
 
 use crate::model::Geometry;
 
-/// WKB geometry type codes.
+/// WKB geometry type codes (ISO: + 1000 with Z).
 const WKB_POINT: u32 = 1;
+const WKB_POINT_Z: u32 = 1001;
 const WKB_LINESTRING: u32 = 2;
 
 /// Flags byte: little-endian header (bit 0), envelope `[minx, maxx, miny, maxy]` (bits 1–3 = 1).
@@ -31,6 +32,12 @@ fn wkb_into(geometry: &Geometry, b: &mut Vec<u8>) {
             b.extend_from_slice(&WKB_POINT.to_le_bytes());
             b.extend_from_slice(&x.to_le_bytes());
             b.extend_from_slice(&y.to_le_bytes());
+        }
+        Geometry::PointZ(x, y, z) => {
+            b.extend_from_slice(&WKB_POINT_Z.to_le_bytes());
+            for v in [x, y, z] {
+                b.extend_from_slice(&v.to_le_bytes());
+            }
         }
         Geometry::LineString(pts) => {
             b.extend_from_slice(&WKB_LINESTRING.to_le_bytes());
@@ -59,7 +66,7 @@ pub fn encode_into(geometry: &Geometry, srs_id: i32, b: &mut Vec<u8>) {
     b.extend_from_slice(b"GP");
     b.push(0); // version 1 of the blob format
     match geometry {
-        Geometry::Point(..) => {
+        Geometry::Point(..) | Geometry::PointZ(..) => {
             b.push(FLAGS_LE_NO_ENVELOPE);
             b.extend_from_slice(&srs_id.to_le_bytes());
         }

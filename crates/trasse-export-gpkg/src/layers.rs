@@ -3,6 +3,8 @@
 
 use crate::model::{ColumnType::*, Geometry, GeometryType, Table, Value};
 use crate::station::StationFinder;
+use trasse_core::alignment::station_label;
+use trasse_core::calendar::gps_to_utc_iso;
 use trasse_core::registry::{CurvatureSample, ExportInput};
 use trasse_core::{Alignment, Error, Pose, Result};
 
@@ -10,11 +12,14 @@ use trasse_core::{Alignment, Error, Pose, Result};
 pub const MAX_CHORD_ERROR_M: f64 = 0.01;
 /// The trajectory layer keeps an epoch once it is this far from the last kept one, m.
 pub const TRAJECTORY_SPACING_M: f64 = 1.0;
+/// Spacing of the `stations` points, m (a station every 100 m, as on a road's markers).
+pub const STATION_SPACING_M: f64 = 100.0;
 
 /// Names of every table this crate writes, in writing order.
-pub const TABLE_NAMES: [&str; 9] = [
+pub const TABLE_NAMES: [&str; 10] = [
     "alignment_elements",
     "tangent_points",
+    "stations",
     "trajectory",
     "vertical_elements",
     "curvature",
@@ -27,6 +32,19 @@ pub const TABLE_NAMES: [&str; 9] = [
 fn line(poses: &[Pose]) -> Geometry {
     Geometry::LineString(poses.iter().map(|p| (p.easting_m, p.northing_m)).collect())
 }
+
+/// Grid azimuth in degrees `[0, 360)`, clockwise from grid north.
+fn azimuth_deg(heading_rad: f64) -> Value {
+    Value::real(heading_rad.to_degrees().rem_euclid(360.0))
+}
+
+/// The UTC date-time of a GPS time of week, when the GPS week is known.
+fn utc(week: Option<u16>, time_s: f64) -> Value {
+    Value::opt_text(week.and_then(|w| gps_to_utc_iso(w, time_s)))
+}
+
+/// What every station column says of its unit.
+const STA_DOC: &str = "m along the alignment from its start of stationing";
 
 fn inverse_radius(k: f64) -> Value {
     if k == 0.0 {
@@ -42,22 +60,93 @@ fn alignment_elements(input: &ExportInput<'_>) -> Table {
         "Horizontal design elements (line, arc, clothoid), chords within 1 cm of the curve",
         Some(GeometryType::LineString),
         &[
-            ("alignment", Text),
-            ("seq", Integer),
-            ("kind", Text),
-            ("sta_start", Real),
-            ("sta_end", Real),
-            ("length", Real),
-            ("radius", Real),
-            ("radius_start", Real),
-            ("radius_end", Real),
-            ("clothoid_a", Real),
-            ("rot", Text),
-            ("k_start", Real),
-            ("k_end", Real),
-            ("sigma_radius", Real),
-            ("residual_rms", Real),
-            ("design_check", Text),
+            ("alignment", Text, "alignment", "Name of the alignment (one per drive as a rule)"),
+            ("seq", Integer, "element no.", "Element number along the alignment, from 1"),
+            (
+                "kind",
+                Text,
+                "kind",
+                "Element kind: line (tangent), arc (circular curve) or clothoid (transition)",
+            ),
+            ("sta_start", Real, "station start, m", STA_DOC),
+            ("sta_end", Real, "station end, m", STA_DOC),
+            ("sta_start_label", Text, "station start (km+m)", "Start station in road notation km+mmm.cc"),
+            ("sta_end_label", Text, "station end (km+m)", "End station in road notation km+mmm.cc"),
+            (
+                "length",
+                Real,
+                "length, m",
+                "Element length along the curve in grid metres (the CRS's plane, not the ground)",
+            ),
+            ("radius", Real, "radius, m", "Radius of an arc, m; empty for lines and clothoids"),
+            (
+                "radius_start",
+                Real,
+                "radius at start, m",
+                "Radius at the element start, m; empty where straight (infinite)",
+            ),
+            (
+                "radius_end",
+                Real,
+                "radius at end, m",
+                "Radius at the element end, m; empty where straight (infinite)",
+            ),
+            (
+                "clothoid_a",
+                Real,
+                "clothoid parameter A, m",
+                "Clothoid parameter A = sqrt(R·L) of a transition, m",
+            ),
+            ("rot", Text, "rotation", "Turn direction: ccw = left turn, cw = right turn (LandXML rot)"),
+            (
+                "k_start",
+                Real,
+                "curvature at start, 1/m",
+                "Curvature at the start, 1/m, positive for a left turn",
+            ),
+            ("k_end", Real, "curvature at end, 1/m", "Curvature at the end, 1/m, positive for a left turn"),
+            ("start_easting", Real, "start easting, m", "Easting of the element start in the layer's CRS, m"),
+            (
+                "start_northing",
+                Real,
+                "start northing, m",
+                "Northing of the element start in the layer's CRS, m",
+            ),
+            ("end_easting", Real, "end easting, m", "Easting of the element end in the layer's CRS, m"),
+            ("end_northing", Real, "end northing, m", "Northing of the element end in the layer's CRS, m"),
+            (
+                "azimuth_start",
+                Real,
+                "azimuth at start, ° (grid)",
+                "Tangent direction at the start, degrees clockwise from grid north [0, 360)",
+            ),
+            (
+                "azimuth_end",
+                Real,
+                "azimuth at end, ° (grid)",
+                "Tangent direction at the end, degrees clockwise from grid north [0, 360)",
+            ),
+            (
+                "sigma_radius",
+                Real,
+                "σ radius, m",
+                "1σ of the radius of an arc, or of the end radius (the arc side) of a clothoid, m",
+            ),
+            ("sigma_length", Real, "σ length, m", "1σ of the element length, m"),
+            (
+                "sigma_position",
+                Real,
+                "σ start position, m",
+                "1σ of the element's start position (horizontal), m",
+            ),
+            (
+                "residual_rms",
+                Real,
+                "residual RMS, m",
+                "RMS of the lateral residuals of the trajectory points fitted to the element, m",
+            ),
+            ("points", Integer, "points fitted", "Number of trajectory points the element was fitted to"),
+            ("design_check", Text, "design check", "Design-guideline check: ok, or what failed"),
         ],
     );
     for a in input.alignments {
@@ -67,6 +156,7 @@ fn alignment_elements(input: &ExportInput<'_>) -> Table {
                 trasse_core::alignment::Rotation::Cw => "cw",
                 trasse_core::alignment::Rotation::Ccw => "ccw",
             });
+            let end = e.pose_at(e.length_m);
             t.push(
                 input.drive_id,
                 Some(line(&e.densify(0.0, e.length_m, MAX_CHORD_ERROR_M))),
@@ -76,6 +166,8 @@ fn alignment_elements(input: &ExportInput<'_>) -> Table {
                     Value::text(e.kind.as_str()),
                     Value::real(sta),
                     Value::real(sta + e.length_m),
+                    Value::text(station_label(sta)),
+                    Value::text(station_label(sta + e.length_m)),
                     Value::real(e.length_m),
                     Value::opt_real(e.radius_m()),
                     inverse_radius(e.curvature_start_per_m),
@@ -84,8 +176,17 @@ fn alignment_elements(input: &ExportInput<'_>) -> Table {
                     Value::opt_text(rot),
                     Value::real(e.curvature_start_per_m),
                     Value::real(e.curvature_end_per_m),
+                    Value::real(e.start.easting_m),
+                    Value::real(e.start.northing_m),
+                    Value::real(end.easting_m),
+                    Value::real(end.northing_m),
+                    azimuth_deg(e.start.heading_rad),
+                    azimuth_deg(end.heading_rad),
                     Value::opt_real(q.sigma_radius_m),
+                    Value::opt_real(q.sigma_length_m),
+                    Value::opt_real(q.sigma_position_m),
                     Value::opt_real(q.residual_rms_m),
+                    q.points.map_or(Value::Null, |p| Value::Integer(p as i64)),
                     Value::opt_text(q.design_check),
                 ],
             );
@@ -100,12 +201,13 @@ fn tangent_points(input: &ExportInput<'_>) -> Table {
         "Element boundaries (TS, SC, CS, ST, PC, PT, ...) with their station",
         Some(GeometryType::Point),
         &[
-            ("alignment", Text),
-            ("sta", Real),
-            ("kind", Text),
-            ("from_kind", Text),
-            ("to_kind", Text),
-            ("heading", Real),
+            ("alignment", Text, "alignment", "Name of the alignment"),
+            ("sta", Real, "station, m", STA_DOC),
+            ("sta_label", Text, "station (km+m)", "Station in road notation km+mmm.cc"),
+            ("kind", Text, "point kind", "POB/POE begin/end of alignment; TS, SC, CS, ST (tangent–spiral–curve), PC, PT (arc without transition), SS (spiral–spiral)…"),
+            ("from_kind", Text, "element before", "Kind of the element ending here"),
+            ("to_kind", Text, "element after", "Kind of the element starting here"),
+            ("heading", Real, "azimuth, ° (grid)", "Tangent direction, degrees clockwise from grid north"),
         ],
     );
     for a in input.alignments {
@@ -116,10 +218,74 @@ fn tangent_points(input: &ExportInput<'_>) -> Table {
                 vec![
                     Value::text(&a.name),
                     Value::real(tp.station_m),
+                    Value::text(station_label(tp.station_m)),
                     Value::text(format!("{:?}", tp.kind)),
                     Value::opt_text(tp.from_kind.map(|k| k.as_str())),
                     Value::opt_text(tp.to_kind.map(|k| k.as_str())),
                     Value::real(tp.pose.heading_rad.to_degrees()),
+                ],
+            );
+        }
+    }
+    t
+}
+
+fn stations(input: &ExportInput<'_>) -> Table {
+    let mut t = Table::new(
+        "stations",
+        "Station points every 100 m along the alignment with azimuth and curvature",
+        Some(GeometryType::Point),
+        &[
+            ("alignment", Text, "alignment", "Name of the alignment"),
+            ("sta", Real, "station, m", STA_DOC),
+            ("sta_label", Text, "station (km+m)", "Station in road notation km+mmm.cc"),
+            (
+                "azimuth",
+                Real,
+                "azimuth, ° (grid)",
+                "Tangent direction, degrees clockwise from grid north [0, 360)",
+            ),
+            (
+                "curvature",
+                Real,
+                "curvature, 1/m",
+                "Curvature of the alignment, 1/m, positive for a left turn",
+            ),
+            ("radius", Real, "radius, m", "1/|curvature|, m; empty on a straight"),
+            (
+                "element_seq",
+                Integer,
+                "element no.",
+                "Number of the element the station lies on (alignment_elements.seq)",
+            ),
+            ("kind", Text, "element kind", "Kind of that element"),
+        ],
+    );
+    for a in input.alignments {
+        let (s0, s1) = (a.sta_start_m, a.sta_end_m());
+        if !(s0.is_finite() && s1.is_finite()) {
+            continue;
+        }
+        let first = (s0 / STATION_SPACING_M - 1e-9).ceil() as i64;
+        let last = (s1 / STATION_SPACING_M + 1e-9).floor() as i64;
+        for k in first..=last {
+            let sta = k as f64 * STATION_SPACING_M;
+            let (element, _) = a.locate(sta);
+            let Some(e) = a.elements.get(element) else { continue };
+            let p = a.pose_at(sta);
+            let kappa = a.curvature_at(sta);
+            t.push(
+                input.drive_id,
+                Some(Geometry::Point(p.easting_m, p.northing_m)),
+                vec![
+                    Value::text(&a.name),
+                    Value::real(sta),
+                    Value::text(station_label(sta)),
+                    azimuth_deg(p.heading_rad),
+                    Value::real(kappa),
+                    inverse_radius(kappa),
+                    Value::Integer(element as i64 + 1),
+                    Value::text(e.kind.as_str()),
                 ],
             );
         }
@@ -148,17 +314,41 @@ fn trajectory(input: &ExportInput<'_>) -> Result<Table> {
         "Trajectory epochs (decimated to 1 m) with observed and fitted curvature",
         Some(GeometryType::Point),
         &[
-            ("time", Real),
-            ("speed", Real),
-            ("heading", Real),
-            ("sta", Real),
-            ("curvature_observed", Real),
-            ("curvature_fitted", Real),
-            ("source", Text),
-            ("sigma_pos", Real),
+            (
+                "time",
+                Real,
+                "GPS time, s of week",
+                "GPS time of the epoch, seconds of the GPS week (drives.gps_week)",
+            ),
+            (
+                "time_utc",
+                Text,
+                "time (UTC)",
+                "The same instant as an ISO 8601 UTC date-time (GPS − UTC leap seconds applied)",
+            ),
+            ("speed", Real, "speed, m/s", "Speed over ground, m/s"),
+            ("heading", Real, "heading, ° (grid)", "Direction of travel, degrees clockwise from grid north"),
+            ("height", Real, "height, m", "Height of the epoch (also the point's Z), m"),
+            ("sta", Real, "station, m", "Station of the epoch's foot point on the alignment, m"),
+            (
+                "curvature_observed",
+                Real,
+                "observed curvature, 1/m",
+                "Curvature observed from the trajectory at that station, 1/m, positive left",
+            ),
+            (
+                "curvature_fitted",
+                Real,
+                "fitted curvature, 1/m",
+                "Curvature of the recovered elements at that station, 1/m, positive left",
+            ),
+            ("source", Text, "position source", "What the position comes from (fused, gnss, reference…)"),
+            ("sigma_pos", Real, "σ position, m", "1σ of the horizontal position, sqrt(σE² + σN²), m"),
         ],
     );
     let Some(traj) = input.trajectory else { return Ok(t) };
+    let week = input.drive.and_then(|d| d.gps_week).or(traj.gps_week);
+    let (mut with_height, mut without) = (false, false);
     let mut finders: Vec<StationFinder<'_>> = input.alignments.iter().map(StationFinder::new).collect();
     let mut sorted: Vec<CurvatureSample> =
         input.curvature.iter().copied().filter(|c| c.station_m.is_finite()).collect();
@@ -180,6 +370,13 @@ fn trajectory(input: &ExportInput<'_>) -> Result<Table> {
             continue;
         }
         last = Some((ep.easting_m, ep.northing_m));
+        let geometry = if ep.height_m.is_finite() {
+            with_height = true;
+            Geometry::PointZ(ep.easting_m, ep.northing_m, ep.height_m)
+        } else {
+            without = true;
+            Geometry::Point(ep.easting_m, ep.northing_m)
+        };
         // The alignment the epoch lies closest to (usually the only one).
         let hit = finders
             .iter_mut()
@@ -193,11 +390,13 @@ fn trajectory(input: &ExportInput<'_>) -> Result<Table> {
         };
         t.push(
             input.drive_id,
-            Some(Geometry::Point(ep.easting_m, ep.northing_m)),
+            Some(geometry),
             vec![
                 Value::real(ep.time_s),
+                utc(week, ep.time_s),
                 Value::real(ep.speed_mps),
                 Value::real(ep.heading_rad.to_degrees()),
+                Value::real(ep.height_m),
                 sta,
                 Value::opt_real(observed),
                 fitted,
@@ -209,46 +408,53 @@ fn trajectory(input: &ExportInput<'_>) -> Result<Table> {
             ],
         );
     }
+    t.z = match (with_height, without) {
+        (true, false) => 1,
+        (true, true) => 2,
+        _ => 0,
+    };
     Ok(t)
 }
 
 fn vertical_elements(input: &ExportInput<'_>) -> Table {
     let mut t = Table::new(
         "vertical_elements",
-        "Vertical elements (grades and parabolic curves) drawn along the horizontal alignment",
-        Some(GeometryType::LineString),
+        "Vertical elements (grades and parabolic curves) by station; a table, since their plan trace is the horizontal alignment's",
+        None,
         &[
-            ("alignment", Text),
-            ("seq", Integer),
-            ("kind", Text),
-            ("sta_start", Real),
-            ("sta_end", Real),
-            ("grade_start_pct", Real),
-            ("grade_end_pct", Real),
-            ("elev_start", Real),
-            ("elev_end", Real),
-            ("curve_length", Real),
-            ("k_value", Real),
-            ("pvi_sta", Real),
-            ("pvi_elev", Real),
+            ("alignment", Text, "alignment", "Name of the alignment"),
+            ("seq", Integer, "vertical element no.", "Vertical element number along the alignment, from 1"),
+            ("kind", Text, "kind", "grade (constant grade) or curve (parabolic vertical curve)"),
+            ("sta_start", Real, "station start, m", STA_DOC),
+            ("sta_end", Real, "station end, m", STA_DOC),
+            ("sta_start_label", Text, "station start (km+m)", "Start station in road notation km+mmm.cc"),
+            ("sta_end_label", Text, "station end (km+m)", "End station in road notation km+mmm.cc"),
+            ("grade_start_pct", Real, "grade at start, %", "Grade at the start, percent, positive uphill in the direction of stationing"),
+            ("grade_end_pct", Real, "grade at end, %", "Grade at the end, percent, positive uphill"),
+            ("elev_start", Real, "height at start, m", "Profile height at the start, m"),
+            ("elev_end", Real, "height at end, m", "Profile height at the end, m"),
+            ("curve_length", Real, "curve length, m", "Length of a vertical curve (horizontal projection), m"),
+            ("k_value", Real, "K, m/%", "K value of a vertical curve: curve length per percent of grade change, m/%"),
+            ("pvi_sta", Real, "PVI station, m", "Station of the curve's point of vertical intersection, m"),
+            ("pvi_elev", Real, "PVI height, m", "Height of the curve's point of vertical intersection, m"),
         ],
     );
     for a in input.alignments {
         let Some(p) = &a.profile else { continue };
         for (i, v) in p.elements().iter().enumerate() {
-            let poses = a.densify(v.sta_start_m, v.sta_end_m, MAX_CHORD_ERROR_M);
-            let geometry = (poses.len() >= 2).then(|| line(&poses));
             let curve = v.kind == trasse_core::alignment::VerticalKind::Curve;
             let pvi = &p.pvis[v.pvi];
             t.push(
                 input.drive_id,
-                geometry,
+                None,
                 vec![
                     Value::text(&a.name),
                     Value::Integer(i as i64 + 1),
                     Value::text(v.kind.as_str()),
                     Value::real(v.sta_start_m),
                     Value::real(v.sta_end_m),
+                    Value::text(station_label(v.sta_start_m)),
+                    Value::text(station_label(v.sta_end_m)),
                     Value::real(v.grade_start * 100.0),
                     Value::real(v.grade_end * 100.0),
                     Value::real(v.elevation_start_m),
@@ -269,7 +475,27 @@ fn curvature(input: &ExportInput<'_>) -> Table {
         "curvature",
         "Observed and fitted curvature along the alignment (1/m, positive left)",
         None,
-        &[("sta", Real), ("curvature_observed", Real), ("curvature_fitted", Real), ("element_seq", Integer)],
+        &[
+            ("sta", Real, "station, m", STA_DOC),
+            (
+                "curvature_observed",
+                Real,
+                "observed curvature, 1/m",
+                "Curvature observed from the trajectory, 1/m, positive for a left turn",
+            ),
+            (
+                "curvature_fitted",
+                Real,
+                "fitted curvature, 1/m",
+                "Curvature of the recovered elements, 1/m, positive for a left turn",
+            ),
+            (
+                "element_seq",
+                Integer,
+                "element no.",
+                "Number of the element the sample lies on (alignment_elements.seq)",
+            ),
+        ],
     );
     for c in input.curvature {
         t.push(
@@ -292,16 +518,23 @@ fn drives(input: &ExportInput<'_>) -> Table {
         "One row per drive: provenance, time span, length, software and settings",
         None,
         &[
-            ("source_files", Text),
-            ("start_time", Real),
-            ("end_time", Real),
-            ("gps_week", Integer),
-            ("length", Real),
-            ("alignments", Integer),
-            ("elements", Integer),
-            ("crs", Text),
-            ("software_version", Text),
-            ("settings", Text),
+            ("source_files", Text, "source files", "The drive's input files as JSON (path, size, SHA-256)"),
+            ("start_time", Real, "start, GPS s of week", "First epoch, GPS seconds of the week gps_week"),
+            ("start_utc", Text, "start (UTC)", "First epoch as an ISO 8601 UTC date-time"),
+            ("end_time", Real, "end, GPS s of week", "Last epoch, GPS seconds of the week gps_week"),
+            ("end_utc", Text, "end (UTC)", "Last epoch as an ISO 8601 UTC date-time"),
+            (
+                "gps_week",
+                Integer,
+                "GPS week",
+                "GPS week number (weeks since 1980-01-06, not wrapped at 1024)",
+            ),
+            ("length", Real, "length, m", "Total length of the drive's alignments, grid metres"),
+            ("alignments", Integer, "alignments", "Number of alignments"),
+            ("elements", Integer, "elements", "Number of horizontal elements"),
+            ("crs", Text, "CRS", "Coordinate reference system of the layers, e.g. EPSG:25832"),
+            ("software_version", Text, "software", "Software and version that wrote the rows"),
+            ("settings", Text, "settings", "Processing settings as JSON"),
         ],
     );
     let meta = input.drive.cloned().unwrap_or_default();
@@ -318,7 +551,9 @@ fn drives(input: &ExportInput<'_>) -> Table {
         vec![
             Value::text(files),
             Value::opt_real(start),
+            start.map_or(Value::Null, |s| utc(week, s)),
             Value::opt_real(end),
+            end.map_or(Value::Null, |s| utc(week, s)),
             week.map_or(Value::Null, |w| Value::Integer(w.into())),
             Value::real(input.alignments.iter().map(Alignment::length_m).sum()),
             Value::Integer(input.alignments.len() as i64),
@@ -338,17 +573,17 @@ fn gdf_attributes(input: &ExportInput<'_>) -> Result<Table> {
         "GDF-style road-geometry attributes on curvimetric intervals (schemas/gdf-attributes.toml)",
         None,
         &[
-            ("road_element_id", Text),
-            ("attribute_code", Text),
-            ("value", Real),
-            ("unit", Text),
-            ("pos_from_m", Real),
-            ("pos_to_m", Real),
-            ("rel_from", Real),
-            ("rel_to", Real),
-            ("direction", Text),
-            ("source_drive", Text),
-            ("accuracy", Real),
+            ("road_element_id", Text, "road element", "Road element the attribute belongs to (one per alignment)"),
+            ("attribute_code", Text, "attribute code", "GDF-style code: GT geometry type, RA radius, CU/CS/CE curvature, CP clothoid parameter, HD heading, SL/SS/SE slope…"),
+            ("value", Real, "value (see unit)", "The attribute's value in the unit of the unit column"),
+            ("unit", Text, "unit", "Unit of value (m, 1/m, deg, %; empty for codes)"),
+            ("pos_from_m", Real, "from, m", "Start of the interval, m from the road element's start"),
+            ("pos_to_m", Real, "to, m", "End of the interval, m from the road element's start"),
+            ("rel_from", Real, "from (fraction)", "Start of the interval as a fraction of the road element's length"),
+            ("rel_to", Real, "to (fraction)", "End of the interval as a fraction of the road element's length"),
+            ("direction", Text, "direction", "Direction the value applies to (both, positive, negative)"),
+            ("source_drive", Text, "source drive", "Drive the value was recovered from"),
+            ("accuracy", Real, "accuracy (1σ, unit of value)", "1σ of the value in its unit, where the recovery estimated one (radii); else empty"),
         ],
     );
     if input.crs_name().is_none() {
@@ -381,18 +616,39 @@ fn adas_profile(input: &ExportInput<'_>) -> Result<Table> {
     let mut t = Table::new(
         "adas_profile",
         "ADAS-style shape points every 5 m: WGS84 position, curvature, true heading, slope, elevation",
-        None,
+        Some(GeometryType::Point),
         &[
-            ("road_element_id", Text),
-            ("offset_m", Real),
-            ("lat", Real),
-            ("lon", Real),
-            ("curvature_1e-6_per_m", Integer),
-            ("heading_1e-3_deg", Integer),
-            ("slope_1e-3_deg", Integer),
-            ("elevation_cm", Integer),
+            (
+                "road_element_id",
+                Text,
+                "road element",
+                "Road element the point belongs to (one per alignment)",
+            ),
+            ("offset_m", Real, "offset, m", "Distance from the road element's start, m"),
+            ("lat", Real, "latitude, °", "WGS84 latitude, degrees"),
+            ("lon", Real, "longitude, °", "WGS84 longitude, degrees"),
+            (
+                "curvature_1e-6_per_m",
+                Integer,
+                "curvature, 1e-6/m",
+                "Curvature in millionths per metre, positive for a left turn (R 500 m left = 2000)",
+            ),
+            (
+                "heading_1e-3_deg",
+                Integer,
+                "heading, 0.001° (true)",
+                "TRUE heading, clockwise from geodetic north, thousandths of a degree [0, 360000)",
+            ),
+            (
+                "slope_1e-3_deg",
+                Integer,
+                "slope, 0.001°",
+                "Slope angle, thousandths of a degree, positive uphill",
+            ),
+            ("elevation_cm", Integer, "height, cm", "Profile height, cm"),
         ],
     );
+    t.wgs84 = true;
     if input.crs_name().is_none() {
         return Ok(t);
     }
@@ -400,7 +656,7 @@ fn adas_profile(input: &ExportInput<'_>) -> Result<Table> {
     for r in trasse_export_gdf::adas_rows(input, trasse_export_gdf::DEFAULT_SPACING_M)? {
         t.push(
             input.drive_id,
-            None,
+            Some(Geometry::Point(r.lon_deg, r.lat_deg)),
             vec![
                 Value::text(&r.road_element_id),
                 Value::real(r.offset_m),
@@ -421,6 +677,7 @@ pub fn build_tables(input: &ExportInput<'_>) -> Result<Vec<Table>> {
     Ok(vec![
         alignment_elements(input),
         tangent_points(input),
+        stations(input),
         trajectory(input)?,
         vertical_elements(input),
         curvature(input),

@@ -6,18 +6,30 @@
 //!
 //! | table | geometry | one row per |
 //! |---|---|---|
-//! | `alignment_elements` | LineString, ≤ 1 cm chord error | horizontal element |
+//! | `alignment_elements` | LineString, ≤ 1 cm chord error | horizontal element, with start/end points, azimuths and σ's |
 //! | `tangent_points` | Point | element boundary |
-//! | `trajectory` | Point | epoch, decimated to 1 m |
-//! | `vertical_elements` | LineString (plan trace) | grade or vertical curve |
+//! | `stations` | Point | station every 100 m, with azimuth and curvature |
+//! | `trajectory` | Point Z (heights where known) | epoch, decimated to 1 m |
+//! | `vertical_elements` | — (by station) | grade or vertical curve |
 //! | `curvature` | — (attributes) | curvature sample |
 //! | `drives` | — | drive |
-//! | `gdf_attributes`, `adas_profile` | — | GDF-style attribute / ADAS shape point (from `trasse-export-gdf`) |
-//! | `layer_styles` | — | QGIS default style of each layer |
+//! | `gdf_attributes` | — | GDF-style attribute (from `trasse-export-gdf`) |
+//! | `adas_profile` | Point, WGS84 (EPSG:4326) | ADAS shape point every 5 m (from `trasse-export-gdf`) |
+//! | `layer_styles` | — | QGIS default style of each table |
 //!
-//! Units: coordinates, stations, lengths and radii in m; curvature (`k_*`, `curvature_*`)
-//! in 1/m, positive for a left turn; `heading` in degrees clockwise from *grid* north;
-//! grades in percent; `time` in GPS seconds of week.
+//! `vertical_elements` has no geometry: a grade is a function of station, and its plan
+//! trace is the horizontal alignment's own — drawn as a second line it only hid the
+//! elements. Join it to the map by station (`sta_start`/`sta_end`).
+//!
+//! Units: coordinates, stations, lengths and radii in m (lengths in grid metres, the
+//! CRS's plane); curvature (`k_*`, `curvature_*`) in 1/m, positive for a left turn;
+//! `heading`/`azimuth*` in degrees clockwise from *grid* north (`adas_profile`: true
+//! north); grades in percent; `time` in GPS seconds of week with `time_utc` (ISO 8601
+//! UTC) beside it; stations also as road stationing `km+mmm.cc` (`*_label`). Every
+//! column has its title (with unit) and description in `gpkg_data_columns` (the
+//! GeoPackage schema extension) and, as field aliases, in the stored QGIS styles.
+//! Element kinds have one colour scheme with the report ([`KIND_RGB`]: line grey, arc
+//! red, clothoid blue).
 //!
 //! Every table has a `drive_id` column. Writing into an existing GeoPackage *upserts*:
 //! the drive's rows in every table are replaced in one SQLite transaction, other drives'
@@ -26,7 +38,8 @@
 //! packed in one pass for a new layer (`rtree.rs`) — and packed anew when an upsert
 //! replaces most of an existing layer's entries — and kept by its triggers otherwise.
 //! Layers are in the drive's CRS (`gpkg_spatial_ref_sys` filled from its WKT; a local
-//! frame is srs_id −1, and the WGS84 tables `gdf_attributes`/`adas_profile` stay empty).
+//! frame is srs_id −1, and the WGS84 tables `gdf_attributes`/`adas_profile` stay empty;
+//! `adas_profile`'s points are in EPSG:4326).
 //!
 //! Feature `gdal` adds [`export_ogr`]: the same tables through GDAL/OGR to any vector
 //! format (Shapefile, FlatGeobuf, PostGIS `PG:` strings …), without upsert or styles.
@@ -42,10 +55,11 @@ mod sqlite;
 mod station;
 mod styles;
 
-pub use layers::{build_tables, MAX_CHORD_ERROR_M, TABLE_NAMES, TRAJECTORY_SPACING_M};
+pub use layers::{build_tables, MAX_CHORD_ERROR_M, STATION_SPACING_M, TABLE_NAMES, TRAJECTORY_SPACING_M};
 #[cfg(feature = "gdal")]
 pub use ogr::export_ogr;
 pub use sqlite::{prepare, write_gpkg, Prepared, Srs, APPLICATION_ID, GEOMETRY_COLUMN, USER_VERSION};
+pub use styles::KIND_RGB;
 
 use std::path::Path;
 use trasse_core::registry::{ExportInput, Exporter};

@@ -25,16 +25,35 @@ impl ColumnType {
     }
 }
 
-/// An attribute column.
+/// An attribute column, with what `gpkg_data_columns` says of it (QGIS shows the
+/// title as the field's alias).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Column {
     /// Column name.
     pub name: &'static str,
     /// Column type.
     pub ty: ColumnType,
+    /// Short human title with the unit, e.g. `radius, m`.
+    pub title: &'static str,
+    /// One sentence: what the value is, its unit and convention.
+    pub description: &'static str,
 }
 
-/// Geometry type of a layer (2D only).
+/// `(name, type, title with unit, description)` of a column, as [`Table::new`] takes them.
+pub type ColumnSpec = (&'static str, ColumnType, &'static str, &'static str);
+
+/// The documentation of the `drive_id` column every table starts with.
+pub const DRIVE_ID_COLUMN: Column = Column {
+    name: "drive_id",
+    ty: ColumnType::Text,
+    title: "drive",
+    description: "Identifier of the drive the row was recovered from (an upsert replaces a drive's rows)",
+};
+
+/// The documentation of the geometry column of a layer.
+pub const GEOMETRY_TITLE: &str = "geometry";
+
+/// Geometry type of a layer (2D, or points with heights: see [`Table::z`]).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum GeometryType {
     /// Points.
@@ -53,11 +72,13 @@ impl GeometryType {
     }
 }
 
-/// A 2D geometry in the layer's CRS (easting, northing).
+/// A geometry in the layer's CRS (easting, northing; longitude, latitude in WGS84).
 #[derive(Debug, Clone, PartialEq)]
 pub enum Geometry {
     /// One point.
     Point(f64, f64),
+    /// One point with its height, m.
+    PointZ(f64, f64, f64),
     /// A polyline of at least two points.
     LineString(Vec<(f64, f64)>),
 }
@@ -66,7 +87,7 @@ impl Geometry {
     /// `(min_x, min_y, max_x, max_y)`.
     pub fn envelope(&self) -> (f64, f64, f64, f64) {
         match self {
-            Geometry::Point(x, y) => (*x, *y, *x, *y),
+            Geometry::Point(x, y) | Geometry::PointZ(x, y, _) => (*x, *y, *x, *y),
             Geometry::LineString(pts) => pts.iter().fold(
                 (f64::INFINITY, f64::INFINITY, f64::NEG_INFINITY, f64::NEG_INFINITY),
                 |(a, b, c, d), &(x, y)| (a.min(x), b.min(y), c.max(x), d.max(y)),
@@ -134,6 +155,10 @@ pub struct Table {
     pub columns: Vec<Column>,
     /// The rows of this drive.
     pub rows: Vec<Row>,
+    /// `gpkg_geometry_columns.z`: 0 no heights, 1 every geometry has one, 2 some do.
+    pub z: u8,
+    /// Geometries in WGS84 longitude/latitude (EPSG:4326) rather than the drive's CRS.
+    pub wgs84: bool,
     /// The drive id of the last row pushed, shared by the next rows of the same drive.
     drive_id: Option<Arc<str>>,
 }
@@ -144,11 +169,34 @@ impl Table {
         name: &'static str,
         description: &'static str,
         geometry: Option<GeometryType>,
-        columns: &[(&'static str, ColumnType)],
+        columns: &[ColumnSpec],
     ) -> Self {
-        let mut cols = vec![Column { name: "drive_id", ty: ColumnType::Text }];
-        cols.extend(columns.iter().map(|&(name, ty)| Column { name, ty }));
-        Table { name, description, geometry, columns: cols, rows: Vec::new(), drive_id: None }
+        let mut cols = vec![DRIVE_ID_COLUMN];
+        cols.extend(columns.iter().map(|&(name, ty, title, description)| Column {
+            name,
+            ty,
+            title,
+            description,
+        }));
+        Table {
+            name,
+            description,
+            geometry,
+            columns: cols,
+            rows: Vec::new(),
+            z: 0,
+            wgs84: false,
+            drive_id: None,
+        }
+    }
+
+    /// The `srs_id` of this table's geometries when the drive's layers are in `drive_srs_id`.
+    pub fn srs_id(&self, drive_srs_id: i32) -> i32 {
+        if self.wgs84 {
+            4326
+        } else {
+            drive_srs_id
+        }
     }
 
     /// Appends a row; `values` excludes the leading `drive_id`.

@@ -56,6 +56,7 @@ fn write_table(
     overwrite: bool,
 ) -> gdal::errors::Result<()> {
     let ty = match t.geometry {
+        Some(GeometryType::Point) if t.z > 0 => OGRwkbGeometryType::wkbPoint25D,
         Some(GeometryType::Point) => OGRwkbGeometryType::wkbPoint,
         Some(GeometryType::LineString) => OGRwkbGeometryType::wkbLineString,
         None => OGRwkbGeometryType::wkbNone,
@@ -98,20 +99,24 @@ fn write_table(
 /// Writes every table in one transaction where the driver has them (GPKG, SQLite, PG),
 /// else feature by feature.
 fn write_all(ds: &mut Dataset, tables: &[Table], srs: &Srs, overwrite: bool) -> gdal::errors::Result<()> {
-    let sref = if srs.id > 0 {
-        let mut s = SpatialRef::from_epsg(srs.id as u32)?;
+    let epsg = |id: i32| -> gdal::errors::Result<Option<SpatialRef>> {
+        if id <= 0 {
+            return Ok(None);
+        }
+        let mut s = SpatialRef::from_epsg(id as u32)?;
         s.set_axis_mapping_strategy(AxisMappingStrategy::TraditionalGisOrder);
-        Some(s)
-    } else {
-        None
+        Ok(Some(s))
     };
+    // The drive's CRS, and WGS84 longitude/latitude for the ADAS points.
+    let (sref, wgs84) = (epsg(srs.id)?, epsg(4326)?);
+    let of = |t: &Table| if t.wgs84 { wgs84.as_ref() } else { sref.as_ref() };
     if let Ok(mut tx) = ds.start_transaction() {
         for t in tables {
-            write_table(&mut tx, t, sref.as_ref(), overwrite)?;
+            write_table(&mut tx, t, of(t), overwrite)?;
         }
         return tx.commit();
     }
-    tables.iter().try_for_each(|t| write_table(ds, t, sref.as_ref(), overwrite))
+    tables.iter().try_for_each(|t| write_table(ds, t, of(t), overwrite))
 }
 
 /// Writes the drive's tables (see the crate docs) to `path` with the OGR driver

@@ -219,7 +219,7 @@ pub(crate) fn replace_rows(
         // The rows of one statement get consecutive fids ending at the last inserted one.
         let mut envelopes = Vec::new();
         for row in chunk {
-            at = bind_row(st, at, row, t.geometry.is_some(), srs.id, &mut blob).map_err(&err)?;
+            at = bind_row(st, at, row, t.geometry.is_some(), t.srs_id(srs.id), &mut blob).map_err(&err)?;
             if collect {
                 // What the insert trigger would index: non-empty geometries, by ST_MinX… of the blob.
                 envelopes.push(row.geometry.as_ref().and_then(|_| blob::envelope(&blob)));

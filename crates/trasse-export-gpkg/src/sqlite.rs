@@ -3,7 +3,7 @@
 
 use crate::blob;
 use crate::layers::build_tables;
-use crate::model::Table;
+use crate::model::{Table, GEOMETRY_TITLE};
 use crate::rows::replace_rows;
 use crate::styles::default_styles;
 use rusqlite::{params, Connection, OptionalExtension};
@@ -113,6 +113,43 @@ CREATE TABLE IF NOT EXISTS gpkg_extensions (
   scope TEXT NOT NULL, CONSTRAINT ge_tce UNIQUE (table_name, column_name, extension_name));
 "#;
 
+/// The schema extension (GeoPackage 1.3 §F.9), as GDAL creates it (registered once: a
+/// NULL column_name makes the UNIQUE constraint of gpkg_extensions let duplicates in): column titles and
+/// descriptions, which GDAL reads as field alternative names (QGIS: aliases) and comments.
+const SCHEMA_TABLES: &str = r#"
+CREATE TABLE IF NOT EXISTS gpkg_data_columns (
+  table_name TEXT NOT NULL, column_name TEXT NOT NULL, name TEXT, title TEXT, description TEXT,
+  mime_type TEXT, constraint_name TEXT,
+  CONSTRAINT pk_gdc PRIMARY KEY (table_name, column_name),
+  CONSTRAINT gdc_tn UNIQUE (table_name, name));
+CREATE TABLE IF NOT EXISTS gpkg_data_column_constraints (
+  constraint_name TEXT NOT NULL, constraint_type TEXT NOT NULL, value TEXT, min NUMERIC,
+  min_is_inclusive BOOLEAN, max NUMERIC, max_is_inclusive BOOLEAN, description TEXT,
+  CONSTRAINT gdcc_ntv UNIQUE (constraint_name, constraint_type, value));
+INSERT INTO gpkg_extensions SELECT t, NULL, 'gpkg_schema',
+  'http://www.geopackage.org/spec121/#extension_schema', 'read-write'
+  FROM (SELECT 'gpkg_data_columns' AS t UNION ALL SELECT 'gpkg_data_column_constraints')
+  WHERE NOT EXISTS (SELECT 1 FROM gpkg_extensions WHERE table_name = t AND extension_name = 'gpkg_schema');
+"#;
+
+/// Describes every column of `t` in `gpkg_data_columns` (replacing earlier descriptions
+/// of them: the table's columns are trasse's).
+fn describe_columns(tx: &Connection, t: &Table) -> rusqlite::Result<()> {
+    let mut st = tx.prepare(
+        "INSERT OR REPLACE INTO gpkg_data_columns (table_name, column_name, name, title, description) \
+         VALUES (?1, ?2, ?3, ?3, ?4)",
+    )?;
+    if t.geometry.is_some() {
+        let what =
+            if t.wgs84 { "WGS84 longitude/latitude" } else { "the drive's CRS (gpkg_geometry_columns)" };
+        st.execute(params![t.name, GEOMETRY_COLUMN, GEOMETRY_TITLE, format!("Geometry in {what}")])?;
+    }
+    for c in &t.columns {
+        st.execute(params![t.name, c.name, c.title, c.description])?;
+    }
+    Ok(())
+}
+
 /// The table QGIS writes its styles to (as QGIS/OGR create it, registered as attributes).
 const LAYER_STYLES: &str = r#"CREATE TABLE IF NOT EXISTS layer_styles (
   id INTEGER PRIMARY KEY AUTOINCREMENT NOT NULL, f_table_catalog TEXT(256), f_table_schema TEXT(256),
@@ -194,22 +231,38 @@ fn table_exists(tx: &Connection, name: &str) -> rusqlite::Result<bool> {
 /// trasse introduced and returns `false`.
 fn ensure_table(tx: &Connection, t: &Table, srs: &Srs, path: &Path) -> Result<bool> {
     let err = sql_err(path);
+    let srs_id = t.srs_id(srs.id);
     if table_exists(tx, t.name).map_err(&err)? {
+        let mut upgrade = false;
         if t.geometry.is_some() {
-            let existing: Option<i32> = tx
-                .query_row("SELECT srs_id FROM gpkg_geometry_columns WHERE table_name = ?1", [t.name], |r| {
-                    r.get(0)
-                })
+            let existing: Option<(i32, u8)> = tx
+                .query_row(
+                    "SELECT srs_id, z FROM gpkg_geometry_columns WHERE table_name = ?1",
+                    [t.name],
+                    |r| Ok((r.get(0)?, r.get(1)?)),
+                )
                 .optional()
                 .map_err(&err)?;
-            if existing.is_some_and(|id| id != srs.id) {
+            // An attribute table of an older trasse that is a layer now (adas_profile).
+            upgrade = existing.is_none();
+            if let Some((_, z)) = existing.filter(|&(_, z)| z != t.z) {
+                // Drives with and without heights in one layer: heights are optional.
+                let both = if z == 0 && t.z == 0 { 0 } else { 2 };
+                tx.execute(
+                    "UPDATE gpkg_geometry_columns SET z = ?2 WHERE table_name = ?1",
+                    params![t.name, both],
+                )
+                .map_err(&err)?;
+            }
+            let existing = existing.map(|(id, _)| id);
+            if existing.is_some_and(|id| id != srs_id) {
                 return Err(Error::invalid(
                     format!("GeoPackage {}", path.display()),
                     format!(
                         "layer {} is in srs_id {}, this drive in {}; write drives of another CRS to another file",
                         t.name,
                         existing.unwrap_or_default(),
-                        srs.id
+                        srs_id
                     ),
                 ));
             }
@@ -221,30 +274,42 @@ fn ensure_table(tx: &Connection, t: &Table, srs: &Srs, path: &Path) -> Result<bo
             tx.execute(&format!("ALTER TABLE {} ADD COLUMN {} {}", q(t.name), q(c.name), c.ty.sql()), [])
                 .map_err(&err)?;
         }
-        return Ok(false);
+        if !upgrade {
+            return Ok(false);
+        }
+        if let Some(g) = t.geometry.filter(|_| !have.iter().any(|h| h == GEOMETRY_COLUMN)) {
+            tx.execute(&format!("ALTER TABLE {} ADD COLUMN {GEOMETRY_COLUMN} {}", q(t.name), g.name()), [])
+                .map_err(&err)?;
+        }
+        tx.execute(
+            "UPDATE gpkg_contents SET data_type = 'features', srs_id = ?2 WHERE table_name = ?1",
+            params![t.name, srs_id],
+        )
+        .map_err(&err)?;
+    } else {
+        let mut cols = vec!["fid INTEGER PRIMARY KEY AUTOINCREMENT NOT NULL".to_string()];
+        if let Some(g) = t.geometry {
+            cols.push(format!("{} {}", GEOMETRY_COLUMN, g.name()));
+        }
+        cols.extend(t.columns.iter().map(|c| format!("{} {}", q(c.name), c.ty.sql())));
+        tx.execute(&format!("CREATE TABLE {} ({})", q(t.name), cols.join(", ")), []).map_err(&err)?;
+        tx.execute(
+            &format!("CREATE INDEX {} ON {} (drive_id)", q(&format!("idx_{}_drive_id", t.name)), q(t.name)),
+            [],
+        )
+        .map_err(&err)?;
+        let (data_type, srs_id) =
+            if t.geometry.is_some() { ("features", Some(srs_id)) } else { ("attributes", None) };
+        tx.execute(
+            "INSERT INTO gpkg_contents (table_name, data_type, identifier, description, srs_id) VALUES (?1, ?2, ?1, ?3, ?4)",
+            params![t.name, data_type, t.description, srs_id],
+        )
+        .map_err(&err)?;
     }
-    let mut cols = vec!["fid INTEGER PRIMARY KEY AUTOINCREMENT NOT NULL".to_string()];
-    if let Some(g) = t.geometry {
-        cols.push(format!("{} {}", GEOMETRY_COLUMN, g.name()));
-    }
-    cols.extend(t.columns.iter().map(|c| format!("{} {}", q(c.name), c.ty.sql())));
-    tx.execute(&format!("CREATE TABLE {} ({})", q(t.name), cols.join(", ")), []).map_err(&err)?;
-    tx.execute(
-        &format!("CREATE INDEX {} ON {} (drive_id)", q(&format!("idx_{}_drive_id", t.name)), q(t.name)),
-        [],
-    )
-    .map_err(&err)?;
-    let (data_type, srs_id) =
-        if t.geometry.is_some() { ("features", Some(srs.id)) } else { ("attributes", None) };
-    tx.execute(
-        "INSERT INTO gpkg_contents (table_name, data_type, identifier, description, srs_id) VALUES (?1, ?2, ?1, ?3, ?4)",
-        params![t.name, data_type, t.description, srs_id],
-    )
-    .map_err(&err)?;
     if let Some(g) = t.geometry {
         tx.execute(
-            "INSERT INTO gpkg_geometry_columns VALUES (?1, ?2, ?3, ?4, 0, 0)",
-            params![t.name, GEOMETRY_COLUMN, g.name(), srs.id],
+            "INSERT INTO gpkg_geometry_columns VALUES (?1, ?2, ?3, ?4, ?5, 0)",
+            params![t.name, GEOMETRY_COLUMN, g.name(), srs_id, t.z],
         )
         .map_err(&err)?;
         tx.execute(&rtree_table_sql(t.name), []).map_err(&err)?;
@@ -259,8 +324,10 @@ fn ensure_table(tx: &Connection, t: &Table, srs: &Srs, path: &Path) -> Result<bo
 }
 
 /// Creates `layer_styles` when absent and adds trasse's default styles that are missing
-/// (a user's own styles, or edits of ours saved under the same name, are kept).
-fn ensure_styles(tx: &Connection, path: &Path) -> Result<()> {
+/// (a user's own styles, or edits of ours saved under the same name, are kept: QGIS
+/// saves a style with its `<aliases>`, so one of ours without them, written by an
+/// older trasse, is replaced).
+fn ensure_styles(tx: &Connection, tables: &[Table], path: &Path) -> Result<()> {
     let err = sql_err(path);
     if !table_exists(tx, "layer_styles").map_err(&err)? {
         tx.execute(LAYER_STYLES, []).map_err(&err)?;
@@ -271,7 +338,12 @@ fn ensure_styles(tx: &Connection, path: &Path) -> Result<()> {
         )
         .map_err(&err)?;
     }
-    for s in default_styles() {
+    for s in default_styles(tables) {
+        tx.execute(
+            "DELETE FROM layer_styles WHERE f_table_name = ?1 AND styleName = ?2 AND styleQML NOT LIKE '%<aliases>%'",
+            params![s.table, s.name],
+        )
+        .map_err(&err)?;
         let exists = tx
             .query_row(
                 "SELECT 1 FROM layer_styles WHERE f_table_name = ?1 AND styleName = ?2",
@@ -286,7 +358,7 @@ fn ensure_styles(tx: &Connection, path: &Path) -> Result<()> {
                 "INSERT INTO layer_styles (f_table_catalog, f_table_schema, f_table_name, f_geometry_column, \
                  styleName, styleQML, styleSLD, useAsDefault, description, owner, ui) \
                  VALUES ('', '', ?1, ?2, ?3, ?4, '', 1, ?5, '', NULL)",
-                params![s.table, GEOMETRY_COLUMN, s.name, s.qml, s.description],
+                params![s.table, s.geometry_column, s.name, s.qml, s.description],
             )
             .map_err(&err)?;
         }
@@ -300,12 +372,14 @@ fn upsert(conn: &mut Connection, tables: &[Table], srs: &Srs, drive_id: &str, pa
     blob::register_functions(conn).map_err(&err)?;
     let tx = conn.transaction().map_err(&err)?;
     tx.execute_batch(CORE_TABLES).map_err(&err)?;
+    tx.execute_batch(SCHEMA_TABLES).map_err(&err)?;
     insert_srs(&tx, srs).map_err(&err)?;
     for t in tables {
         let created = ensure_table(&tx, t, srs, path)?;
         replace_rows(&tx, t, srs, drive_id, path, created)?;
+        describe_columns(&tx, t).map_err(&err)?;
     }
-    ensure_styles(&tx, path)?;
+    ensure_styles(&tx, tables, path)?;
     tx.commit().map_err(&err)
 }
 

@@ -2,12 +2,19 @@
 //! into a GeoPackage, so that opening the file in QGIS shows the elements coloured by
 //! kind with their radii (or clothoid parameters) as labels.
 //!
-//! The QML uses the `<prop k v>` symbol-layer form that every QGIS 3.x reads.
+//! The QML uses the `<prop k v>` symbol-layer form that every QGIS 3.x reads. Every
+//! table's style also carries its columns' titles (with units) as field aliases: GDAL
+//! reads `gpkg_data_columns` titles as alternative names only from 3.7 on, so QGIS on
+//! GDAL 3.6 (Debian 12) shows aliases only from the style.
+
+use crate::model::Table;
 
 /// One default style: layer name, style name, QML text.
 pub struct LayerStyle {
     /// The table it styles.
     pub table: &'static str,
+    /// Its geometry column (empty for an attribute table), as QGIS looks styles up.
+    pub geometry_column: &'static str,
     /// Name shown in QGIS's style manager.
     pub name: &'static str,
     /// One sentence.
@@ -82,66 +89,111 @@ fn labels(expression: &str, placement: u8) -> String {
     )
 }
 
-fn qml(body: &str) -> String {
+/// XML-escapes an attribute value.
+fn xml_attr(text: &str) -> String {
+    text.replace('&', "&amp;").replace('"', "&quot;").replace('<', "&lt;").replace('>', "&gt;")
+}
+
+/// The `<aliases>` of a table's columns (their titles with units), by field index as
+/// QGIS counts them: `fid` first, the geometry column not counted.
+fn aliases(t: &Table) -> String {
+    let items: String = t
+        .columns
+        .iter()
+        .enumerate()
+        .map(|(i, c)| {
+            format!("<alias field=\"{}\" index=\"{}\" name=\"{}\"/>", c.name, i + 1, xml_attr(c.title))
+        })
+        .collect();
+    format!("<aliases><alias field=\"fid\" index=\"0\" name=\"\"/>{items}</aliases>")
+}
+
+fn qml(body: &str, t: Option<&Table>) -> String {
+    let (categories, fields) = match t {
+        Some(t) => ("Symbology|Labeling|Fields", aliases(t)),
+        None => ("Symbology|Labeling", String::new()),
+    };
     format!(
-        "<!DOCTYPE qgis PUBLIC 'http://mrcc.com/qgis.dtd' 'SYSTEM'>\n<qgis version=\"3.28.0\" styleCategories=\"Symbology|Labeling\" labelsEnabled=\"1\">{body}</qgis>\n"
+        "<!DOCTYPE qgis PUBLIC 'http://mrcc.com/qgis.dtd' 'SYSTEM'>\n<qgis version=\"3.28.0\" styleCategories=\"{categories}\" labelsEnabled=\"1\">{body}{fields}</qgis>\n"
     )
 }
 
-/// The default styles of the layers with geometry.
-pub fn default_styles() -> Vec<LayerStyle> {
+/// The colours of the element kinds as `r,g,b`, the same in the report
+/// (`trasse-export-report`'s `kind_colour`): line grey, arc red, clothoid blue.
+pub const KIND_RGB: [(&str, &str); 3] =
+    [("line", "60,60,60"), ("arc", "215,25,28"), ("clothoid", "43,131,186")];
+
+/// The default styles of `tables`: symbols and labels for the layers with geometry,
+/// field aliases for all.
+pub fn default_styles(tables: &[Table]) -> Vec<LayerStyle> {
+    let of = |name: &str| tables.iter().find(|t| t.name == name);
     let elements = categorized(
         "kind",
         &[
-            ("line", "line (tangent)", line_symbol("0", "60,60,60", "0.9", false)),
-            ("arc", "circular arc", line_symbol("1", "215,25,28", "1.2", false)),
-            ("clothoid", "clothoid", line_symbol("2", "43,131,186", "1.2", false)),
+            ("line", "line (tangent)", line_symbol("0", KIND_RGB[0].1, "0.9", false)),
+            ("arc", "circular arc", line_symbol("1", KIND_RGB[1].1, "1.2", false)),
+            ("clothoid", "clothoid", line_symbol("2", KIND_RGB[2].1, "1.2", false)),
         ],
     );
+    // Element number, then R or A rounded to the metre (round() rather than
+    // format_number(), which inserts the locale's thousands separator).
     let element_labels = labels(
-        "CASE WHEN \"kind\" = 'arc' THEN 'R ' || format_number(\"radius\", 0) \
-         WHEN \"kind\" = 'clothoid' THEN 'A ' || format_number(\"clothoid_a\", 0) END",
+        "'#' || \"seq\" || CASE WHEN \"kind\" = 'arc' THEN ' R ' || round(\"radius\") \
+         WHEN \"kind\" = 'clothoid' THEN ' A ' || round(\"clothoid_a\") ELSE '' END",
         2,
     );
     let points = single(marker_symbol("0", "255,200,0", "1.8", "circle"));
-    let point_labels = labels("\"kind\" || ' ' || format_number(\"sta\", 1)", 0);
+    let point_labels = labels("\"kind\" || ' ' || \"sta_label\"", 0);
+    let stations = single(marker_symbol("0", "255,255,255", "1.6", "diamond"));
+    let station_labels = labels("\"sta_label\"", 0);
     let trajectory = single(marker_symbol("0", "150,150,150", "0.8", "circle"));
-    let vertical = categorized(
-        "kind",
-        &[
-            ("grade", "grade", line_symbol("0", "26,150,65", "0.6", true)),
-            ("curve", "vertical curve", line_symbol("1", "166,97,26", "0.8", true)),
-        ],
-    );
-    let vertical_labels = labels(
-        "CASE WHEN \"kind\" = 'grade' THEN format_number(\"grade_start_pct\", 2) || ' %' \
-         ELSE 'K ' || format_number(\"k_value\", 0) END",
-        2,
-    );
-    vec![
+    let adas = single(marker_symbol("0", "120,120,200", "0.8", "square"));
+    let mut styles = vec![
         LayerStyle {
             table: "alignment_elements",
+            geometry_column: crate::sqlite::GEOMETRY_COLUMN,
             name: "trasse elements",
             description: "elements coloured by kind, labelled with radius or clothoid parameter",
-            qml: qml(&(elements + &element_labels)),
+            qml: qml(&(elements + &element_labels), of("alignment_elements")),
         },
         LayerStyle {
             table: "tangent_points",
+            geometry_column: crate::sqlite::GEOMETRY_COLUMN,
             name: "trasse tangent points",
             description: "element boundaries labelled with kind and station",
-            qml: qml(&(points + &point_labels)),
+            qml: qml(&(points + &point_labels), of("tangent_points")),
+        },
+        LayerStyle {
+            table: "stations",
+            geometry_column: crate::sqlite::GEOMETRY_COLUMN,
+            name: "trasse stations",
+            description: "a station every 100 m labelled in road notation (km+m)",
+            qml: qml(&(stations + &station_labels), of("stations")),
         },
         LayerStyle {
             table: "trajectory",
+            geometry_column: crate::sqlite::GEOMETRY_COLUMN,
             name: "trasse trajectory",
             description: "decimated trajectory epochs",
-            qml: qml(&trajectory),
+            qml: qml(&trajectory, of("trajectory")),
         },
         LayerStyle {
-            table: "vertical_elements",
-            name: "trasse vertical elements",
-            description: "grades and vertical curves, labelled with grade or K",
-            qml: qml(&(vertical + &vertical_labels)),
+            table: "adas_profile",
+            geometry_column: crate::sqlite::GEOMETRY_COLUMN,
+            name: "trasse ADAS shape points",
+            description: "ADAS shape points every 5 m",
+            qml: qml(&adas, of("adas_profile")),
         },
-    ]
+    ];
+    // The attribute tables: aliases only.
+    for t in tables.iter().filter(|t| t.geometry.is_none()) {
+        styles.push(LayerStyle {
+            table: t.name,
+            geometry_column: "",
+            name: "trasse fields",
+            description: "field aliases with units",
+            qml: qml("", Some(t)),
+        });
+    }
+    styles
 }

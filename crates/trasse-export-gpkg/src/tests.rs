@@ -10,6 +10,9 @@ mod index;
 
 const CRS: &str = "EPSG:25832";
 
+/// The tables with a geometry column (and an R-tree).
+const LAYERS: [&str; 5] = ["alignment_elements", "tangent_points", "stations", "trajectory", "adas_profile"];
+
 fn alignment(name: &str, n0: f64) -> Alignment {
     let mut a = Alignment::from_chain(
         name,
@@ -167,8 +170,7 @@ fn layers_geometry_types_srs_and_counts_match_the_model() {
     let mut expected: Vec<(String, String)> = TABLE_NAMES
         .iter()
         .map(|t| {
-            let features =
-                ["alignment_elements", "tangent_points", "trajectory", "vertical_elements"].contains(t);
+            let features = LAYERS.contains(t);
             (t.to_string(), if features { "features" } else { "attributes" }.to_string())
         })
         .collect();
@@ -181,14 +183,15 @@ fn layers_geometry_types_srs_and_counts_match_the_model() {
         .unwrap()
         .map(Result::unwrap)
         .collect();
-    let g = |t: &str, ty: &str| (t.to_string(), ty.to_string(), 25832, 0, 0);
+    let g = |t: &str, ty: &str, srs: i64| (t.to_string(), ty.to_string(), srs, 0, 0);
     assert_eq!(
         geoms,
         [
-            g("alignment_elements", "LINESTRING"),
-            g("tangent_points", "POINT"),
-            g("trajectory", "POINT"),
-            g("vertical_elements", "LINESTRING")
+            g("adas_profile", "POINT", 4326),
+            g("alignment_elements", "LINESTRING", 25832),
+            g("stations", "POINT", 25832),
+            g("tangent_points", "POINT", 25832),
+            g("trajectory", "POINT", 25832),
         ]
     );
     let (org, code, def): (String, i64, String) = c
@@ -207,6 +210,7 @@ fn layers_geometry_types_srs_and_counts_match_the_model() {
     for (t, n) in [
         ("alignment_elements", 5),
         ("tangent_points", 6),
+        ("stations", 7),
         ("trajectory", 501),
         ("vertical_elements", vertical),
         ("curvature", 601),
@@ -215,7 +219,7 @@ fn layers_geometry_types_srs_and_counts_match_the_model() {
         assert_eq!(rows_of(&c, t, "d1"), n, "{t}");
     }
     assert_eq!(vertical, 3);
-    for t in ["alignment_elements", "tangent_points", "trajectory", "vertical_elements"] {
+    for t in LAYERS {
         assert_eq!(
             count(&c, &format!("SELECT count(*) FROM rtree_{t}_geom")),
             rows_of(&c, t, "d1"),
@@ -346,6 +350,7 @@ fn upsert_replaces_one_drive_and_keeps_the_others() {
     for (t, d1n, d2n) in [
         ("alignment_elements", 3, 5),
         ("tangent_points", 4, 6),
+        ("stations", 5, 7),
         ("trajectory", 0, 501),
         ("vertical_elements", 0, 3),
         ("curvature", 0, 601),
@@ -353,7 +358,7 @@ fn upsert_replaces_one_drive_and_keeps_the_others() {
     ] {
         assert_eq!((rows_of(&c, t, "d1"), rows_of(&c, t, "d2")), (d1n, d2n), "{t}");
     }
-    for t in ["alignment_elements", "tangent_points", "trajectory", "vertical_elements"] {
+    for t in LAYERS {
         let rows = count(&c, &format!("SELECT count(*) FROM \"{t}\""));
         assert_eq!(count(&c, &format!("SELECT count(*) FROM rtree_{t}_geom")), rows, "rtree of {t}");
         // The first drive's bulk-loaded index, after SQLite's own deletes and inserts.
@@ -364,7 +369,7 @@ fn upsert_replaces_one_drive_and_keeps_the_others() {
         assert_rtree_sound(&c, t, "", true);
     }
     assert_eq!(d2_rows(&path), before, "d2 untouched");
-    assert_eq!(count(&c, "SELECT count(*) FROM layer_styles"), 4, "styles not duplicated");
+    assert_eq!(count(&c, "SELECT count(*) FROM layer_styles"), 9, "styles not duplicated");
     // Another writer's plain insert goes through the re-created trigger into the index.
     blob::register_functions(&c).unwrap();
     let point = blob::encode(&crate::model::Geometry::Point(1.0, 2.0), 25832);
@@ -460,7 +465,20 @@ fn styles_are_well_formed_qml_for_each_layer() {
     let styles: Vec<(String, String, i64)> =
         st.query_map([], |r| Ok((r.get(0)?, r.get(1)?, r.get(2)?))).unwrap().map(Result::unwrap).collect();
     let tables: Vec<&str> = styles.iter().map(|s| s.0.as_str()).collect();
-    assert_eq!(tables, ["alignment_elements", "tangent_points", "trajectory", "vertical_elements"]);
+    assert_eq!(
+        tables,
+        [
+            "alignment_elements",
+            "tangent_points",
+            "stations",
+            "trajectory",
+            "adas_profile",
+            "vertical_elements",
+            "curvature",
+            "drives",
+            "gdf_attributes"
+        ]
+    );
     for (t, qml, default) in &styles {
         assert_eq!(*default, 1);
         let mut reader = quick_xml::Reader::from_str(qml);
@@ -476,6 +494,189 @@ fn styles_are_well_formed_qml_for_each_layer() {
         assert!(elements > 5, "{t}");
     }
     assert!(
-        styles[0].1.contains("attr=\"kind\"") && styles[0].1.contains("format_number(&quot;radius&quot;, 0)")
+        styles[0].1.contains("attr=\"kind\"") && styles[0].1.contains("round(&quot;radius&quot;)"),
+        "{}",
+        styles[0].1
     );
+    // One colour scheme with the report: line grey, arc red, clothoid blue.
+    for rgb in ["60,60,60,255", "215,25,28,255", "43,131,186,255"] {
+        assert!(styles[0].1.contains(rgb), "{rgb}");
+    }
+    // Road stationing in the labels of the points.
+    assert!(styles[1].1.contains("&quot;sta_label&quot;") && styles[2].1.contains("&quot;sta_label&quot;"));
+}
+
+/// `(column name, title, description)` of `gpkg_data_columns` for table `t`.
+fn data_columns(c: &Connection, t: &str) -> Vec<(String, String, String)> {
+    let mut st = c
+        .prepare("SELECT column_name, title, description FROM gpkg_data_columns WHERE table_name = ?1")
+        .unwrap();
+    st.query_map([t], |r| Ok((r.get(0)?, r.get(1)?, r.get(2)?))).unwrap().map(Result::unwrap).collect()
+}
+
+#[test]
+fn every_column_is_described_with_its_unit_in_gpkg_data_columns() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("d.gpkg");
+    let (d1, d2) = (Drive::new("d1", 5_400_000.0), Drive::new("d2", 5_401_000.0));
+    write_gpkg(&d1.input(), &path).unwrap();
+    write_gpkg(&d2.input(), &path).unwrap();
+    let c = Connection::open(&path).unwrap();
+    // Registered once, however many upserts (the NULL column_name defeats UNIQUE).
+    assert_eq!(count(&c, "SELECT count(*) FROM gpkg_extensions WHERE extension_name = 'gpkg_schema'"), 2);
+    for t in TABLE_NAMES.iter().filter(|t| **t != "layer_styles") {
+        let mut st = c.prepare(&format!("PRAGMA table_info(\"{t}\")")).unwrap();
+        let cols: Vec<String> = st
+            .query_map([], |r| r.get(1))
+            .unwrap()
+            .map(Result::unwrap)
+            .filter(|n: &String| n != "fid")
+            .collect();
+        let described = data_columns(&c, t);
+        assert_eq!(described.len(), cols.len(), "{t}: {described:?}");
+        for col in &cols {
+            let (_, title, description) =
+                described.iter().find(|d| &d.0 == col).unwrap_or_else(|| panic!("{t}.{col} not described"));
+            assert!(!title.is_empty() && description.len() > 10, "{t}.{col}: {title:?} {description:?}");
+        }
+    }
+    let titles: std::collections::HashMap<String, String> =
+        data_columns(&c, "alignment_elements").into_iter().map(|(n, t, _)| (n, t)).collect();
+    assert_eq!(titles["k_start"], "curvature at start, 1/m");
+    assert_eq!(titles["sigma_radius"], "σ radius, m");
+    let k: String = c
+        .query_row(
+            "SELECT description FROM gpkg_data_columns WHERE table_name = 'vertical_elements' AND column_name = 'k_value'",
+            [],
+            |r| r.get(0),
+        )
+        .unwrap();
+    assert!(k.contains("m/%"), "{k}");
+    // The stored styles carry the same titles as QGIS field aliases (QGIS on GDAL < 3.7
+    // reads no alternative names from gpkg_data_columns).
+    let qml: String = c
+        .query_row("SELECT styleQML FROM layer_styles WHERE f_table_name = 'curvature'", [], |r| r.get(0))
+        .unwrap();
+    assert!(
+        qml.contains("<alias field=\"curvature_fitted\" index=\"4\" name=\"fitted curvature, 1/m\"/>"),
+        "{qml}"
+    );
+}
+
+#[test]
+fn stations_labels_times_and_element_ends_are_written() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("d.gpkg");
+    let mut d = Drive::new("d1", 5_400_000.0);
+    for (i, e) in d.trajectory.epochs.iter_mut().enumerate() {
+        e.height_m = 300.0 + i as f64 * 0.001;
+    }
+    write_gpkg(&d.input(), &path).unwrap();
+    let c = Connection::open(&path).unwrap();
+    let a = &d.alignments[0];
+    // A station point every 100 m with road notation, grid azimuth and curvature.
+    let mut st = c
+        .prepare(
+            "SELECT geom, sta, sta_label, azimuth, curvature, radius, element_seq FROM stations ORDER BY sta",
+        )
+        .unwrap();
+    type StationRow = (Vec<u8>, f64, String, f64, f64, Option<f64>, i64);
+    let rows: Vec<StationRow> = st
+        .query_map([], |r| Ok((r.get(0)?, r.get(1)?, r.get(2)?, r.get(3)?, r.get(4)?, r.get(5)?, r.get(6)?)))
+        .unwrap()
+        .map(Result::unwrap)
+        .collect();
+    let labels: Vec<&str> = rows.iter().map(|r| r.2.as_str()).collect();
+    assert_eq!(labels, ["0+000.00", "0+100.00", "0+200.00", "0+300.00", "0+400.00", "0+500.00", "0+600.00"]);
+    let (blob, sta, _, azimuth, kappa, radius, seq) = &rows[3];
+    let p = a.pose_at(300.0);
+    let x = f64::from_le_bytes(blob[13..21].try_into().unwrap());
+    let y = f64::from_le_bytes(blob[21..29].try_into().unwrap());
+    assert!((x - p.easting_m).abs() < 1e-9 && (y - p.northing_m).abs() < 1e-9 && *sta == 300.0);
+    assert!((azimuth - p.heading_rad.to_degrees().rem_euclid(360.0)).abs() < 1e-9);
+    assert_eq!((*kappa, *radius, *seq), (1.0 / 400.0, Some(400.0), 3), "on the arc");
+    // Element ends and azimuths, and the σ's the LandXML has.
+    let (e, n, az, label): (f64, f64, f64, String) = c
+        .query_row(
+            "SELECT end_easting, end_northing, azimuth_end, sta_end_label FROM alignment_elements WHERE seq = 3",
+            [],
+            |r| Ok((r.get(0)?, r.get(1)?, r.get(2)?, r.get(3)?)),
+        )
+        .unwrap();
+    let end = a.pose_at(410.0);
+    assert!((e - end.easting_m).abs() < 1e-6 && (n - end.northing_m).abs() < 1e-6, "{e} {n}");
+    assert!((az - end.heading_rad.to_degrees()).abs() < 1e-6 && label == "0+410.00");
+    let tp: String =
+        c.query_row("SELECT sta_label FROM tangent_points WHERE kind = 'SC'", [], |r| r.get(0)).unwrap();
+    assert_eq!(tp, "0+260.00");
+    // GPS week 1520, 1000 s of week: 2009-02-22 00:16:40 GPS = 00:16:25 UTC (15 leap seconds).
+    let utc: String =
+        c.query_row("SELECT time_utc FROM trajectory ORDER BY fid LIMIT 1", [], |r| r.get(0)).unwrap();
+    assert_eq!(utc, "2009-02-22T00:16:25.000Z");
+    let start: String = c.query_row("SELECT start_utc FROM drives", [], |r| r.get(0)).unwrap();
+    assert_eq!(start, utc);
+    // The trajectory is 3-D: z flag 1 and ISO WKB Point Z (1001) with the height.
+    assert_eq!(count(&c, "SELECT z FROM gpkg_geometry_columns WHERE table_name = 'trajectory'"), 1);
+    let (blob, h): (Vec<u8>, f64) = c
+        .query_row("SELECT geom, height FROM trajectory ORDER BY fid LIMIT 1 OFFSET 10", [], |r| {
+            Ok((r.get(0)?, r.get(1)?))
+        })
+        .unwrap();
+    assert_eq!(u32::from_le_bytes(blob[9..13].try_into().unwrap()), 1001);
+    assert_eq!(f64::from_le_bytes(blob[29..37].try_into().unwrap()), h);
+    assert!((h - 300.02).abs() < 1e-9, "every second epoch kept: {h}");
+    // ADAS points are WGS84 longitude/latitude points equal to their lat/lon columns.
+    let (blob, lat, lon): (Vec<u8>, f64, f64) = c
+        .query_row("SELECT geom, lat, lon FROM adas_profile LIMIT 1", [], |r| {
+            Ok((r.get(0)?, r.get(1)?, r.get(2)?))
+        })
+        .unwrap();
+    assert_eq!(i32::from_le_bytes(blob[4..8].try_into().unwrap()), 4326);
+    assert_eq!(f64::from_le_bytes(blob[13..21].try_into().unwrap()), lon);
+    assert_eq!(f64::from_le_bytes(blob[21..29].try_into().unwrap()), lat);
+    assert!((48.0..49.0).contains(&lat) && (9.0..10.0).contains(&lon), "{lat} {lon}");
+    // Vertical elements are a table by station: no second drawing over the elements.
+    let mut st = c.prepare("PRAGMA table_info(vertical_elements)").unwrap();
+    let cols: Vec<String> = st.query_map([], |r| r.get(1)).unwrap().map(Result::unwrap).collect();
+    assert!(!cols.contains(&"geom".to_string()) && cols.contains(&"sta_start_label".to_string()));
+}
+
+#[test]
+fn an_older_file_gets_the_new_layers_and_columns_on_upsert() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("old.gpkg");
+    write_gpkg(&Drive::new("d1", 5_400_000.0).input(), &path).unwrap();
+    // Make it what an older trasse wrote: adas_profile an attribute table, no stations,
+    // no schema extension, no element σ columns.
+    {
+        let c = Connection::open(&path).unwrap();
+        c.execute_batch(
+            "DROP TRIGGER rtree_adas_profile_geom_insert; DROP TRIGGER rtree_adas_profile_geom_delete;
+             DROP TRIGGER rtree_adas_profile_geom_update1; DROP TRIGGER rtree_adas_profile_geom_update2;
+             DROP TRIGGER rtree_adas_profile_geom_update3; DROP TRIGGER rtree_adas_profile_geom_update4;
+             DROP TABLE rtree_adas_profile_geom; DROP TABLE stations; DROP TABLE rtree_stations_geom;
+             DELETE FROM gpkg_geometry_columns WHERE table_name IN ('adas_profile', 'stations');
+             DELETE FROM gpkg_contents WHERE table_name = 'stations';
+             DELETE FROM gpkg_extensions WHERE table_name IN ('adas_profile', 'stations') OR extension_name = 'gpkg_schema';
+             UPDATE gpkg_contents SET data_type = 'attributes', srs_id = NULL, min_x = NULL, min_y = NULL, max_x = NULL, max_y = NULL WHERE table_name = 'adas_profile';
+             ALTER TABLE adas_profile DROP COLUMN geom;
+             ALTER TABLE alignment_elements DROP COLUMN sigma_length;
+             DROP TABLE gpkg_data_columns; DROP TABLE gpkg_data_column_constraints;
+             DELETE FROM layer_styles;",
+        )
+        .unwrap();
+    }
+    write_gpkg(&Drive::new("d2", 5_401_000.0).input(), &path).unwrap();
+    let c = Connection::open(&path).unwrap();
+    assert_eq!(
+        count(&c, "SELECT count(*) FROM gpkg_contents WHERE table_name = 'adas_profile' AND data_type = 'features' AND srs_id = 4326"),
+        1
+    );
+    assert_eq!(rows_of(&c, "adas_profile", "d1"), 121);
+    assert_eq!(count(&c, "SELECT count(*) FROM adas_profile WHERE geom IS NULL"), 121, "d1's old rows");
+    assert_eq!(count(&c, "SELECT count(*) FROM rtree_adas_profile_geom"), 121, "d2's new rows");
+    assert_rtree_sound(&c, "adas_profile", "upgraded ", true);
+    assert_rtree_sound(&c, "stations", "new ", true);
+    assert_eq!(count(&c, "SELECT count(*) FROM alignment_elements WHERE sigma_length IS NULL"), 10);
+    assert_eq!(data_columns(&c, "alignment_elements").len(), 29);
 }

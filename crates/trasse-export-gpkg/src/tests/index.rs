@@ -30,7 +30,7 @@ fn stored_and_expected(c: &Connection, t: &str) -> (Stored, Stored) {
 fn check_indexes(path: &std::path::Path, step: &str) {
     let c = Connection::open(path).unwrap();
     blob::register_functions(&c).unwrap();
-    for t in ["alignment_elements", "tangent_points", "trajectory", "vertical_elements"] {
+    for t in super::LAYERS {
         let (stored, expected) = stored_and_expected(&c, t);
         assert!(
             stored == expected,
