@@ -38,6 +38,30 @@ pub struct Markers {
     pub on_top: bool,
 }
 
+/// A text placed at a data point (element numbers, R/A, grades, station labels).
+#[derive(Debug, Clone)]
+pub struct Label {
+    /// Where, in data units.
+    pub at: (f64, f64),
+    /// Shift from there, px (x right, y down).
+    pub offset_px: (i32, i32),
+    /// The text.
+    pub text: String,
+    /// Text colour.
+    pub colour: Colour,
+    /// Font size, px.
+    pub size_px: u32,
+}
+
+/// A short straight stroke between two data points (station ticks on the map).
+#[derive(Debug, Clone)]
+pub struct Stroke {
+    /// Ends, in data units.
+    pub ends: [(f64, f64); 2],
+    /// Colour.
+    pub colour: Colour,
+}
+
 /// Everything one plot shows.
 #[derive(Debug, Clone)]
 pub struct Chart {
@@ -59,11 +83,34 @@ pub struct Chart {
     pub guides_x: Vec<f64>,
     /// Text shown instead of the plot when there is nothing to draw.
     pub empty_note: String,
+    /// Texts at data points, drawn last.
+    pub labels: Vec<Label>,
+    /// Short strokes (ticks), drawn on top of the lines.
+    pub strokes: Vec<Stroke>,
+}
+
+impl Chart {
+    /// An empty chart of `size_px` with its title and axis descriptions.
+    pub fn new(title: String, x_label: &str, y_label: &str, size_px: (u32, u32)) -> Self {
+        Chart {
+            title,
+            x_label: x_label.into(),
+            y_label: y_label.into(),
+            size_px,
+            equal_aspect: false,
+            lines: vec![],
+            markers: vec![],
+            guides_x: vec![],
+            empty_note: String::new(),
+            labels: vec![],
+            strokes: vec![],
+        }
+    }
 }
 
 const MARGIN_PX: u32 = 12;
 const X_LABEL_AREA_PX: u32 = 44;
-const Y_LABEL_AREA_PX: u32 = 72;
+const Y_LABEL_AREA_PX: u32 = 84;
 const CAPTION_PX: u32 = 30;
 /// Element boundaries: orange, like the boundary dots of the map.
 const GUIDE: RGBColor = RGBColor(250, 175, 100);
@@ -190,6 +237,11 @@ pub fn render(chart: &Chart) -> Result<String> {
             drop(root);
             return Ok(svg);
         };
+        if !chart.labels.is_empty() && !chart.equal_aspect {
+            // Room for the labels above the highest and below the lowest value.
+            let pad = 0.1 * (yr.1 - yr.0);
+            yr = (yr.0 - pad, yr.1 + pad);
+        }
         if chart.equal_aspect {
             let w = f64::from(chart.size_px.0.saturating_sub(Y_LABEL_AREA_PX + 2 * MARGIN_PX).max(1));
             let h = f64::from(
@@ -204,13 +256,17 @@ pub fn render(chart: &Chart) -> Result<String> {
             .y_label_area_size(Y_LABEL_AREA_PX)
             .build_cartesian_2d(xr.0..xr.1, yr.0..yr.1)
             .map_err(draw_err)?;
-        c.configure_mesh()
-            .x_desc(&chart.x_label)
+        // Whole metres on a map's axes (real grid coordinates, no offset); else plotters' own.
+        let whole = |v: &f64| format!("{v:.0}");
+        let mut mesh = c.configure_mesh();
+        mesh.x_desc(&chart.x_label)
             .y_desc(&chart.y_label)
             .light_line_style(WHITE.mix(0.0))
-            .label_style(("sans-serif", 13))
-            .draw()
-            .map_err(draw_err)?;
+            .label_style(("sans-serif", 13));
+        if chart.equal_aspect {
+            mesh.x_label_formatter(&whole).y_label_formatter(&whole).x_labels(6);
+        }
+        mesh.draw().map_err(draw_err)?;
         c.draw_series(
             chart
                 .guides_x
@@ -243,9 +299,25 @@ pub fn render(chart: &Chart) -> Result<String> {
         for m in chart.markers.iter().filter(|m| m.on_top) {
             with_legend |= draw_markers(&mut c, m)?;
         }
+        c.draw_series(
+            chart.strokes.iter().map(|s| PathElement::new(s.ends.to_vec(), s.colour.stroke_width(2))),
+        )
+        .map_err(draw_err)?;
+        for l in &chart.labels {
+            let style = ("sans-serif", l.size_px).into_font().color(&l.colour).pos(text_anchor_centre());
+            let (px, py) = c.backend_coord(&l.at);
+            root.draw(&Text::new(l.text.clone(), (px + l.offset_px.0, py + l.offset_px.1), style))
+                .map_err(draw_err)?;
+        }
+        let (xs, ys) = c.plotting_area().get_pixel_range();
+        if chart.equal_aspect {
+            let metres_per_px = (xr.1 - xr.0) / f64::from((xs.end - xs.start).max(1));
+            map_furniture(&root, (xs.start, ys.start), (xs.end, ys.end), metres_per_px)?;
+        }
         if with_legend {
+            let corner = emptiest_corner(chart, &c, (&xs, &ys));
             c.configure_series_labels()
-                .position(SeriesLabelPosition::UpperRight)
+                .position(corner)
                 .background_style(WHITE.mix(0.85))
                 .border_style(BLACK.mix(0.4))
                 .label_font(("sans-serif", 13))
@@ -255,6 +327,75 @@ pub fn render(chart: &Chart) -> Result<String> {
         root.present().map_err(draw_err)?;
     }
     Ok(svg)
+}
+
+/// The legend's place: the corner of the plot area (a quarter of its width, a third
+/// of its height) with the fewest data points, so that it covers as little as it can.
+fn emptiest_corner(
+    chart: &Chart,
+    c: &Plot<'_, '_>,
+    (xs, ys): (&std::ops::Range<i32>, &std::ops::Range<i32>),
+) -> SeriesLabelPosition {
+    let (w, h) = (xs.end - xs.start, ys.end - ys.start);
+    let corners = [
+        (SeriesLabelPosition::UpperRight, true, true),
+        (SeriesLabelPosition::UpperLeft, false, true),
+        (SeriesLabelPosition::LowerRight, true, false),
+        (SeriesLabelPosition::LowerLeft, false, false),
+    ];
+    let mut counts = [0usize; 4];
+    let pts = chart.lines.iter().flat_map(|l| &l.points).chain(chart.markers.iter().flat_map(|m| &m.points));
+    for p in pts.filter(|p| p.0.is_finite() && p.1.is_finite()) {
+        let (px, py) = c.backend_coord(p);
+        for (i, &(_, right, top)) in corners.iter().enumerate() {
+            let in_x = if right { px > xs.end - w / 4 } else { px < xs.start + w / 4 };
+            let in_y = if top { py < ys.start + h / 3 } else { py > ys.end - h / 3 };
+            counts[i] += usize::from(in_x && in_y);
+        }
+    }
+    let best = (0..4).min_by_key(|&i| counts[i]).unwrap_or(0);
+    corners[best].0.clone()
+}
+
+/// A "nice" length (1, 2 or 5 × 10ⁿ m) close to `approx_m`.
+pub fn nice_length_m(approx_m: f64) -> f64 {
+    if !(approx_m.is_finite() && approx_m > 0.0) {
+        return 1.0;
+    }
+    let p = 10f64.powf(approx_m.log10().floor());
+    [1.0, 2.0, 5.0, 10.0].into_iter().map(|f| f * p).rfind(|l| *l <= approx_m).unwrap_or(p)
+}
+
+/// Scale bar (lower left) and grid-north arrow (upper left) of a map whose plot area
+/// spans the pixels `top_left`–`bottom_right` at `metres_per_px`.
+fn map_furniture(
+    root: &DrawingArea<SVGBackend<'_>, plotters::coord::Shift>,
+    top_left: (i32, i32),
+    bottom_right: (i32, i32),
+    metres_per_px: f64,
+) -> Result<()> {
+    let black = BLACK.stroke_width(2);
+    let font = |size: u32| ("sans-serif", size).into_font().color(&BLACK).pos(text_anchor_centre());
+    // Scale bar: a nice length near a fifth of the plot width, in two halves.
+    let len_m = nice_length_m(0.2 * f64::from(bottom_right.0 - top_left.0) * metres_per_px);
+    let len_px = (len_m / metres_per_px).round() as i32;
+    let (x0, y0) = (top_left.0 + 16, bottom_right.1 - 18);
+    root.draw(&Rectangle::new([(x0 - 6, y0 - 22), (x0 + len_px + 6, y0 + 8)], WHITE.mix(0.85).filled()))
+        .map_err(draw_err)?;
+    root.draw(&Rectangle::new([(x0, y0 - 4), (x0 + len_px / 2, y0)], BLACK.filled())).map_err(draw_err)?;
+    root.draw(&Rectangle::new([(x0, y0 - 4), (x0 + len_px, y0)], black)).map_err(draw_err)?;
+    let text = if len_m >= 1000.0 { format!("{} km", len_m / 1000.0) } else { format!("{len_m} m") };
+    root.draw(&Text::new(text, (x0 + len_px / 2, y0 - 13), font(13))).map_err(draw_err)?;
+    // North arrow: grid north is up on the map.
+    let (ax, ay) = (top_left.0 + 28, top_left.1 + 16);
+    root.draw(&Polygon::new(
+        vec![(ax, ay), (ax - 8, ay + 26), (ax, ay + 20), (ax + 8, ay + 26)],
+        BLACK.filled(),
+    ))
+    .map_err(draw_err)?;
+    root.draw(&Text::new("N", (ax, ay + 38), font(14))).map_err(draw_err)?;
+    root.draw(&Text::new("(grid)", (ax, ay + 52), font(10))).map_err(draw_err)?;
+    Ok(())
 }
 
 type Plot<'a, 'b> = ChartContext<'a, SVGBackend<'b>, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
@@ -283,6 +424,14 @@ fn text_anchor_centre() -> plotters::style::text_anchor::Pos {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn scale_bar_lengths_are_one_two_or_five() {
+        assert_eq!(nice_length_m(1234.0), 1000.0);
+        assert_eq!(nice_length_m(260.0), 200.0);
+        assert_eq!(nice_length_m(7.5), 5.0);
+        assert_eq!(nice_length_m(0.0), 1.0);
+    }
 
     #[test]
     fn equal_aspect_gives_same_scale_on_both_axes() {

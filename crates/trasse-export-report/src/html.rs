@@ -4,6 +4,7 @@
 
 use crate::plots::kind_css;
 use std::fmt::Write as _;
+use trasse_core::alignment::station_label;
 use trasse_core::registry::{AccuracyFigure, DriveMetadata, SummaryTable};
 use trasse_core::{Alignment, Element, ElementKind};
 
@@ -52,9 +53,10 @@ fn turn(e: &Element) -> &'static str {
     }
 }
 
-/// A table from headings and rows of already escaped cell markup.
+/// A table from headings and rows of already escaped cell markup, in a box that
+/// scrolls sideways when the table is wider than the window (a laptop's 900 px).
 fn table(class: &str, headings: &[&str], rows: &[(String, Vec<String>)]) -> String {
-    let mut o = format!("<table class=\"{class}\">\n<thead><tr>");
+    let mut o = format!("<div class=\"scroll\">\n<table class=\"{class}\">\n<thead><tr>");
     for h in headings {
         let _ = write!(o, "<th>{}</th>", esc(h));
     }
@@ -66,9 +68,22 @@ fn table(class: &str, headings: &[&str], rows: &[(String, Vec<String>)]) -> Stri
         }
         o.push_str("</tr>\n");
     }
-    o.push_str("</tbody>\n</table>\n");
+    o.push_str("</tbody>\n</table>\n</div>\n");
     o
 }
+
+/// Grid azimuth in degrees `[0, 360)` with 4 decimals (1 cm across at 140 m).
+fn azimuth_cell(heading_rad: f64) -> String {
+    num(Some(heading_rad.to_degrees().rem_euclid(360.0)), 4)
+}
+
+/// What the σ columns of the element table mean, printed below it.
+pub const SIGMA_NOTE: &str = "σ are 1σ standard deviations of the least-squares fit. \
+σ R: of an arc's radius; of a clothoid's radius at its arc-side end (the end where it meets the arc; \
+its parameter A = √(R·L) follows from that R and the length and has no σ of its own here). \
+σ L: of the element length. σ position: of the element's start point, horizontally. \
+Residual RMS: of the trajectory points' lateral distances from the element. \
+Stations in km+m; coordinates in the CRS (grid metres); azimuths in degrees clockwise from grid north.";
 
 /// The element table of one alignment: one row per element with stations, length,
 /// radius, clothoid parameter, σ's, residual RMS and the design check.
@@ -77,13 +92,19 @@ pub fn element_table(a: &Alignment) -> String {
         "#",
         "kind",
         "turn",
-        "station start, m",
-        "station end, m",
+        "station start",
+        "station end",
         "length, m",
         "radius, m",
         "clothoid A, m",
-        "σ radius, m",
-        "σ length, m",
+        "start E, m",
+        "start N, m",
+        "end E, m",
+        "end N, m",
+        "azimuth start, °",
+        "azimuth end, °",
+        "σ R, m",
+        "σ L, m",
         "σ position, m",
         "residual RMS, m",
         "points",
@@ -109,15 +130,22 @@ pub fn element_table(a: &Alignment) -> String {
                 e.kind.as_str()
             );
             let attrs = format!(" class=\"element kind-{}\" data-seq=\"{}\"", e.kind.as_str(), i + 1);
+            let end = e.pose_at(e.length_m);
             let cells = vec![
                 (i + 1).to_string(),
                 kind,
                 turn(e).into(),
-                num(Some(s), 2),
-                num(Some(s + e.length_m), 2),
+                esc(&station_label(s)),
+                esc(&station_label(s + e.length_m)),
                 num(Some(e.length_m), 2),
                 esc(&radius_cell(e)),
                 num(e.clothoid_parameter_m(), 1),
+                num(Some(e.start.easting_m), 3),
+                num(Some(e.start.northing_m), 3),
+                num(Some(end.easting_m), 3),
+                num(Some(end.northing_m), 3),
+                azimuth_cell(e.start.heading_rad),
+                azimuth_cell(end.heading_rad),
                 num(q.sigma_radius_m, 3),
                 num(q.sigma_length_m, 3),
                 num(q.sigma_position_m, 3),
@@ -128,7 +156,9 @@ pub fn element_table(a: &Alignment) -> String {
             (attrs, cells)
         })
         .collect();
-    table("elements", &headings, &rows)
+    let mut o = table("elements", &headings, &rows);
+    let _ = writeln!(o, "<p class=\"note sigma\">{}</p>", esc(SIGMA_NOTE));
+    o
 }
 
 /// The PVI table of a vertical profile (station, elevation, curve length, K, grades).
@@ -222,10 +252,14 @@ pub fn provenance(meta: &DriveMetadata) -> String {
 }
 
 /// The page's style sheet (no external fonts or files).
-pub const CSS: &str = "body{font-family:sans-serif;max-width:1180px;margin:0 auto;padding:12px;color:#222}\
+pub const CSS: &str = "body{font-family:sans-serif;max-width:1380px;margin:0 auto;padding:12px;color:#222}\
 h1{font-size:1.6em;margin-bottom:0.2em}h2{border-bottom:1px solid #ccc;padding-bottom:2px;margin-top:1.6em}\
 figure{margin:0.6em 0}svg{max-width:100%;height:auto;display:block}\
 table{border-collapse:collapse;margin:0.5em 0;font-size:0.85em}\
+div.scroll{overflow-x:auto;max-width:100%}table.elements{font-size:0.8em}\
+table.elements td:last-child{min-width:16em}\
+table.elements td:first-child,table.elements th:first-child{position:sticky;left:0;background:#fff}\
+table.elements th:first-child{background:#f2f2f2}\
 th,td{border:1px solid #ccc;padding:2px 6px;text-align:right}td{white-space:nowrap}table.elements td:last-child,table.accuracy td:last-child{white-space:normal}th{background:#f2f2f2}\
 td:first-child,th:first-child{text-align:left}table.elements td:nth-child(2),table.elements td:nth-child(3),\
 table.elements td:last-child,table.sources td,table.settings td,table.summary td,table.sensors td{text-align:left}\

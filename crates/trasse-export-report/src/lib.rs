@@ -4,13 +4,17 @@
 //! with inline SVG plots and tables, no scripts, no network, no external files:
 //!
 //! - a summary (drive, CRS, length, element counts, trajectory, software);
-//! - the **map**: trajectory in grey, elements coloured by kind (line blue, arc red,
-//!   clothoid green), element boundaries as dots, equal scales in grid metres;
+//! - the **map** in real grid coordinates (equal scales): trajectory in grey, elements
+//!   coloured by kind (line grey, arc red, clothoid blue — the GeoPackage's QGIS colours)
+//!   and tagged `#n R …`/`#n A …`, element boundaries as dots, station ticks labelled
+//!   `km+m`, a scale bar and a grid-north arrow;
 //! - per alignment: the **curvature diagram** (observed κ from the recovery, fitted κ
-//!   of the elements — exactly linear along each element, thesis §2.2.1 table 2.3 —
-//!   and the element boundaries), the **heading** and **height** profiles against
+//!   of the elements coloured by kind and tagged with number and R or A — exactly
+//!   linear along each element, thesis §2.2.1 table 2.3 — and the element boundaries),
+//!   the **heading** and **height** profiles (grades and K values marked) against
 //!   station (trajectory epochs placed on the alignment by their foot points, see
-//!   [`place`]), the **element table** with the σ's, residual RMS and design check of
+//!   [`place`]), the **element table** (scrolling sideways on a narrow screen) with
+//!   start/end coordinates and azimuths, the σ's (defined beneath it), residual RMS and design check of
 //!   [`trasse_core::alignment::ElementQuality`], and the PVI table of the profile;
 //! - the **sensor summary** and **accuracy against the reference** (SBET) when the
 //!   caller put them into [`DriveMetadata`]; provenance (files with SHA-256, settings)

@@ -1,8 +1,9 @@
 //! The report's four plots built from the export input: the map, the curvature
 //! diagram, the heading profile and the height profile (each a [`chart::Chart`]).
 
-use crate::chart::{self, Chart, Colour, Line, Markers};
+use crate::chart::{self, Chart, Colour, Label, Line, Markers, Stroke};
 use crate::place::Placed;
+use trasse_core::alignment::{station_label, Element};
 use trasse_core::angle::wrap_pi;
 use trasse_core::registry::CurvatureSample;
 use trasse_core::{Alignment, ElementKind, Result, Trajectory};
@@ -14,13 +15,30 @@ pub const PROFILE_HEIGHT_PX: u32 = 330;
 /// Smallest and largest height of the map, px (it follows the drive's extent between).
 pub const MAP_HEIGHT_PX: (u32, u32) = (360, 900);
 
-/// The colour of an element kind on the map, in the curvature diagram and the table.
+/// The colour of an element kind on the map, in the curvature diagram and the table:
+/// line grey, arc red, clothoid blue — the colours of the GeoPackage's QGIS styles
+/// (`trasse_export_gpkg::KIND_RGB`), so that the report and QGIS read alike.
 pub fn kind_colour(kind: ElementKind) -> Colour {
     match kind {
-        ElementKind::Line => Colour(31, 119, 180),
-        ElementKind::Arc => Colour(214, 39, 40),
-        ElementKind::Clothoid => Colour(44, 160, 44),
+        ElementKind::Line => Colour(60, 60, 60),
+        ElementKind::Arc => Colour(215, 25, 28),
+        ElementKind::Clothoid => Colour(43, 131, 186),
     }
+}
+
+/// The short tag of element `i` (0-based) on the plots: `#3 R 600`, `#2 A 245`, `#1`.
+pub fn element_tag(i: usize, e: &Element) -> String {
+    match e.kind {
+        ElementKind::Arc => format!("#{} R {:.0}", i + 1, e.radius_m().unwrap_or(f64::NAN)),
+        ElementKind::Clothoid => format!("#{} A {:.0}", i + 1, e.clothoid_parameter_m().unwrap_or(f64::NAN)),
+        ElementKind::Line => format!("#{}", i + 1),
+    }
+}
+
+/// Station tick spacing for an alignment of `length_m`: 100 m, or coarser (500 m,
+/// 1 km, 5 km) so that a map carries at most about 40 ticks.
+pub fn tick_spacing_m(length_m: f64) -> f64 {
+    [100.0, 500.0, 1000.0, 5000.0].into_iter().find(|s| length_m / s <= 40.0).unwrap_or(10_000.0)
 }
 
 /// The same colour as CSS `#rrggbb`.
@@ -34,22 +52,6 @@ const OBSERVED: Colour = Colour(130, 130, 130);
 const TRACK: Colour = Colour(200, 200, 200);
 const FITTED: Colour = Colour(20, 20, 20);
 const BOUNDARY: Colour = Colour(255, 140, 0);
-
-/// Origin for map axes: rounded down to whole kilometres so tick labels stay short.
-fn map_origin(alignments: &[Alignment], t: Option<&Trajectory>) -> (f64, f64) {
-    let first = alignments
-        .iter()
-        .flat_map(|a| a.elements.first())
-        .map(|e| (e.start.easting_m, e.start.northing_m))
-        .next()
-        .or_else(|| t.and_then(|t| t.epochs.first()).map(|e| (e.easting_m, e.northing_m)));
-    match first {
-        Some((e, n)) if e.is_finite() && n.is_finite() => {
-            ((e / 1000.0).floor() * 1000.0, (n / 1000.0).floor() * 1000.0)
-        }
-        _ => (0.0, 0.0),
-    }
-}
 
 /// A map height that fits the north–south extent at the scale the east–west extent
 /// needs, within [`MAP_HEIGHT_PX`].
@@ -67,12 +69,29 @@ fn map_height_px(lines: &[Line]) -> u32 {
     (px.round() as u32).clamp(MAP_HEIGHT_PX.0, MAP_HEIGHT_PX.1)
 }
 
-/// The map: trajectory in grey, elements coloured by kind, element boundaries as dots.
+/// Metres per pixel of a map of `height_px` over the extent of `lines` (as
+/// [`chart::render`] will equalise it), for ticks and label offsets drawn in metres.
+fn map_metres_per_px(lines: &[Line], height_px: u32) -> f64 {
+    let mut ext = [f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY];
+    for &(x, y) in lines.iter().flat_map(|l| &l.points).filter(|(x, y)| x.is_finite() && y.is_finite()) {
+        ext = [ext[0].min(x), ext[1].max(x), ext[2].min(y), ext[3].max(y)];
+    }
+    let (w, h) = ((ext[1] - ext[0]) * 1.08, (ext[3] - ext[2]) * 1.08);
+    let m = (w / f64::from(WIDTH_PX - 110)).max(h / f64::from(height_px.saturating_sub(90).max(1)));
+    if m.is_finite() && m > 0.0 {
+        m
+    } else {
+        1.0
+    }
+}
+
+/// The map in real grid coordinates: trajectory in grey, elements coloured by kind
+/// and tagged with number and R or A, element boundaries as dots, station ticks with
+/// road-stationing labels, a scale bar and a grid-north arrow.
 pub fn map(alignments: &[Alignment], trajectory: Option<&Trajectory>) -> Result<String> {
-    let (e0, n0) = map_origin(alignments, trajectory);
     let mut lines = Vec::new();
     if let Some(t) = trajectory {
-        let pts: Vec<(f64, f64)> = t.epochs.iter().map(|e| (e.easting_m - e0, e.northing_m - n0)).collect();
+        let pts: Vec<(f64, f64)> = t.epochs.iter().map(|e| (e.easting_m, e.northing_m)).collect();
         lines.push(Line {
             // Every epoch: the chart keeps what each pixel shows (chart::decimate_line).
             points: pts,
@@ -86,36 +105,62 @@ pub fn map(alignments: &[Alignment], trajectory: Option<&Trajectory>) -> Result<
     for a in alignments {
         for e in &a.elements {
             let k = e.kind as usize;
-            let pts = e
-                .densify(0.0, e.length_m, 0.05)
-                .iter()
-                .map(|p| (p.easting_m - e0, p.northing_m - n0))
-                .collect();
+            let pts = e.densify(0.0, e.length_m, 0.05).iter().map(|p| (p.easting_m, p.northing_m)).collect();
             let legend = (!legend_done[k]).then(|| e.kind.as_str().to_string());
             legend_done[k] = true;
             lines.push(Line { points: pts, colour: kind_colour(e.kind), width_px: 2, legend });
         }
-        boundaries
-            .extend(a.tangent_points().iter().map(|tp| (tp.pose.easting_m - e0, tp.pose.northing_m - n0)));
+        boundaries.extend(a.tangent_points().iter().map(|tp| (tp.pose.easting_m, tp.pose.northing_m)));
     }
     let height_px = map_height_px(&lines);
-    let chart = Chart {
-        title: "Map (grid coordinates)".into(),
-        x_label: format!("easting − {e0:.0}, m"),
-        y_label: format!("northing − {n0:.0}, m"),
-        size_px: (WIDTH_PX, height_px),
-        equal_aspect: true,
-        lines,
-        markers: vec![Markers {
-            points: boundaries,
-            colour: BOUNDARY,
-            radius_px: 3,
-            legend: Some("element boundary".into()),
-            on_top: true,
-        }],
-        guides_x: vec![],
-        empty_note: "no positions".into(),
+    let m_px = map_metres_per_px(&lines, height_px);
+    let mut chart =
+        Chart::new("Map (grid coordinates)".into(), "easting, m", "northing, m", (WIDTH_PX, height_px));
+    chart.equal_aspect = true;
+    chart.empty_note = "no positions".into();
+    // A point `px` pixels to the left (negative: right) of the pose's direction.
+    let left = |p: &trasse_core::Pose, px: f64| {
+        let (s, c) = p.heading_rad.sin_cos();
+        (p.easting_m - px * m_px * c, p.northing_m + px * m_px * s)
     };
+    for a in alignments {
+        let step = tick_spacing_m(a.length_m());
+        let every = if a.length_m() / step > 16.0 { 2 } else { 1 };
+        let first = (a.sta_start_m / step).ceil() as i64;
+        let last = (a.sta_end_m() / step).floor() as i64;
+        for k in first..=last {
+            let sta = k as f64 * step;
+            let p = a.pose_at(sta);
+            chart.strokes.push(Stroke { ends: [left(&p, 7.0), left(&p, -7.0)], colour: Colour(0, 0, 0) });
+            if k % every == 0 {
+                chart.labels.push(Label {
+                    at: left(&p, -34.0),
+                    offset_px: (0, 0),
+                    text: station_label(sta),
+                    colour: Colour(0, 0, 0),
+                    size_px: 11,
+                });
+            }
+        }
+        for (i, (e, s0)) in a.elements.iter().zip(a.element_stations_m()).enumerate() {
+            let p = a.pose_at(s0 + 0.5 * e.length_m);
+            chart.labels.push(Label {
+                at: left(&p, 22.0),
+                offset_px: (0, 0),
+                text: element_tag(i, e),
+                colour: kind_colour(e.kind),
+                size_px: 12,
+            });
+        }
+    }
+    chart.lines = lines;
+    chart.markers = vec![Markers {
+        points: boundaries,
+        colour: BOUNDARY,
+        radius_px: 3,
+        legend: Some("element boundary".into()),
+        on_top: true,
+    }];
     chart::render(&chart)
 }
 
@@ -123,25 +168,42 @@ pub fn map(alignments: &[Alignment], trajectory: Option<&Trajectory>) -> Result<
 /// linear along every element), element boundaries as vertical guides; κ in 1/km.
 pub fn curvature(a: &Alignment, samples: &[CurvatureSample]) -> Result<String> {
     let observed: Vec<(f64, f64)> = samples.iter().map(|c| (c.station_m, c.observed_per_m * 1e3)).collect();
-    let mut fitted = Vec::with_capacity(2 * a.elements.len());
-    for (e, s) in a.elements.iter().zip(a.element_stations_m()) {
-        fitted.push((s, e.curvature_start_per_m * 1e3));
-        fitted.push((s + e.length_m, e.curvature_end_per_m * 1e3));
+    let mut lines =
+        vec![Line { points: observed, colour: OBSERVED, width_px: 1, legend: Some("observed".into()) }];
+    let mut labels = Vec::new();
+    let mut legend_done = [false; 3];
+    for (i, (e, s)) in a.elements.iter().zip(a.element_stations_m()).enumerate() {
+        let (k0, k1) = (e.curvature_start_per_m * 1e3, e.curvature_end_per_m * 1e3);
+        let k = e.kind as usize;
+        let legend = (!legend_done[k]).then(|| format!("fitted {}", e.kind.as_str()));
+        legend_done[k] = true;
+        lines.push(Line {
+            points: vec![(s, k0), (s + e.length_m, k1)],
+            colour: kind_colour(e.kind),
+            width_px: 3,
+            legend,
+        });
+        // Above a left curve, below a right one; lines and clothoids a little off the axis.
+        let mid = 0.5 * (k0 + k1);
+        let up = if mid < 0.0 { 14 } else { -14 };
+        labels.push(Label {
+            at: (s + 0.5 * e.length_m, mid),
+            offset_px: (0, up),
+            text: element_tag(i, e),
+            colour: kind_colour(e.kind),
+            size_px: 12,
+        });
     }
-    let chart = Chart {
-        title: format!("Curvature diagram: {}", a.name),
-        x_label: "station, m".into(),
-        y_label: "curvature κ, 1/km (left +)".into(),
-        size_px: (WIDTH_PX, PROFILE_HEIGHT_PX),
-        equal_aspect: false,
-        lines: vec![
-            Line { points: observed, colour: OBSERVED, width_px: 1, legend: Some("observed".into()) },
-            Line { points: fitted, colour: FITTED, width_px: 2, legend: Some("fitted elements".into()) },
-        ],
-        markers: vec![],
-        guides_x: boundaries(a),
-        empty_note: "no alignment".into(),
-    };
+    let mut chart = Chart::new(
+        format!("Curvature diagram: {}", a.name),
+        "station, m",
+        "curvature κ, 1/km (left +)",
+        (WIDTH_PX, PROFILE_HEIGHT_PX),
+    );
+    chart.lines = lines;
+    chart.labels = labels;
+    chart.guides_x = boundaries(a);
+    chart.empty_note = "no alignment".into();
     chart::render(&chart)
 }
 
@@ -182,28 +244,23 @@ pub fn heading(a: &Alignment, t: Option<&Trajectory>, placed: &[Placed]) -> Resu
             .collect(),
         None => vec![],
     };
-    let chart = Chart {
-        title: format!("Heading: {}", a.name),
-        x_label: "station, m".into(),
-        y_label: "azimuth, ° from grid north".into(),
-        size_px: (WIDTH_PX, PROFILE_HEIGHT_PX),
-        equal_aspect: false,
-        lines: vec![Line {
-            points: fitted,
-            colour: FITTED,
-            width_px: 2,
-            legend: Some("fitted elements".into()),
-        }],
-        markers: vec![Markers {
-            points: observed,
-            colour: OBSERVED,
-            radius_px: 1,
-            legend: Some("trajectory".into()),
-            on_top: false,
-        }],
-        guides_x: boundaries(a),
-        empty_note: "no alignment".into(),
-    };
+    let mut chart = Chart::new(
+        format!("Heading: {}", a.name),
+        "station, m",
+        "azimuth, ° from grid north",
+        (WIDTH_PX, PROFILE_HEIGHT_PX),
+    );
+    chart.lines =
+        vec![Line { points: fitted, colour: FITTED, width_px: 2, legend: Some("fitted elements".into()) }];
+    chart.markers = vec![Markers {
+        points: observed,
+        colour: OBSERVED,
+        radius_px: 1,
+        legend: Some("trajectory".into()),
+        on_top: false,
+    }];
+    chart.guides_x = boundaries(a);
+    chart.empty_note = "no alignment".into();
     chart::render(&chart)
 }
 
@@ -233,6 +290,7 @@ pub fn height(a: &Alignment, t: Option<&Trajectory>, placed: &[Placed]) -> Resul
         None => vec![],
     };
     let mut lines = Vec::new();
+    let mut labels = Vec::new();
     let mut markers = vec![Markers {
         points: observed,
         colour: OBSERVED,
@@ -257,18 +315,32 @@ pub fn height(a: &Alignment, t: Option<&Trajectory>, placed: &[Placed]) -> Resul
             legend: Some("PVI".into()),
             on_top: true,
         });
+        // Grades above their line, K values below their curve.
+        for v in p.elements() {
+            let mid = 0.5 * (v.sta_start_m + v.sta_end_m);
+            let (text, dy) = match v.kind {
+                trasse_core::alignment::VerticalKind::Grade => {
+                    (format!("{:+.2} %", v.grade_start * 100.0), -14)
+                }
+                trasse_core::alignment::VerticalKind::Curve => {
+                    (format!("K {:.0}", p.k_value(v.pvi).unwrap_or(f64::NAN)), 16)
+                }
+            };
+            labels.push(Label {
+                at: (mid, p.evaluate(mid).0),
+                offset_px: (0, dy),
+                text,
+                colour: Colour(120, 60, 0),
+                size_px: 12,
+            });
+        }
     }
-    let chart = Chart {
-        title: format!("Height: {}", a.name),
-        x_label: "station, m".into(),
-        y_label: "height, m".into(),
-        size_px: (WIDTH_PX, PROFILE_HEIGHT_PX),
-        equal_aspect: false,
-        lines,
-        markers,
-        guides_x: vec![],
-        empty_note: "no heights in this drive".into(),
-    };
+    let mut chart =
+        Chart::new(format!("Height: {}", a.name), "station, m", "height, m", (WIDTH_PX, PROFILE_HEIGHT_PX));
+    chart.lines = lines;
+    chart.markers = markers;
+    chart.labels = labels;
+    chart.empty_note = "no heights in this drive".into();
     chart::render(&chart)
 }
 

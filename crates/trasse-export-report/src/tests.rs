@@ -131,11 +131,12 @@ fn element_table_has_one_row_per_element_with_its_radius() {
         assert_eq!(row[6], radius, "row {row:?}");
     }
     // Stations run on, turn senses and the clothoid parameter √(R·L) = √(600·100).
-    assert_eq!(table[2][3], "520.00");
+    assert_eq!(table[2][3], "0+520.00");
     assert_eq!(table[2][2], "left");
     assert_eq!(table[6][2], "right");
     assert_eq!(table[1][7], format!("{:.1}", (600.0f64 * 100.0).sqrt()));
-    assert!(table[6][13].contains("below the minimum") && table[0][13] == "ok");
+    let check = |r: &Vec<String>| r.last().unwrap().clone();
+    assert!(check(&table[6]).contains("below the minimum") && check(&table[0]) == "ok");
     assert!(page.contains("<span class=\"fail\">"));
 }
 
@@ -167,7 +168,7 @@ fn bare_alignment_without_trajectory_or_profile_renders_notes() {
     assert_eq!(table.len(), 2);
     assert_eq!(
         (table[0][3].as_str(), table[1][4].as_str(), table[1][6].as_str()),
-        ("-50.00", "70.00", "100.00")
+        ("-0+050.00", "0+070.00", "100.00")
     );
 }
 
@@ -188,4 +189,79 @@ fn export_is_atomic_and_replaces_an_earlier_report() {
     assert!(ReportExporter.export(&d.input(), &blocked).is_err());
     assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 2);
     assert_eq!(std::fs::read_to_string(&path).unwrap(), page);
+}
+
+/// The SVG of the figure `kind`.
+fn figure_svg<'p>(page: &'p str, kind: &str) -> &'p str {
+    let start = page.find(&format!("data-plot=\"{kind}\"")).unwrap_or_else(|| panic!("figure {kind}"));
+    let body = &page[start..];
+    &body[..body.find("</figure>").unwrap()]
+}
+
+/// The texts an SVG draws (plotters puts each on a line of its own).
+fn svg_texts(svg: &str) -> Vec<String> {
+    svg.split("<text")
+        .skip(1)
+        .map(|t| t[t.find('>').unwrap() + 1..t.find("</text>").unwrap()].trim().to_string())
+        .collect()
+}
+
+#[test]
+fn map_has_real_coordinates_station_ticks_element_tags_scale_and_north() {
+    let d = sample_drive();
+    let page = render(&d.input()).unwrap();
+    let texts = svg_texts(figure_svg(&page, "map"));
+    let has = |t: &str| texts.iter().any(|x| x == t);
+    // 2.91 km: ticks every 100 m, labelled every 200 m in road stationing.
+    for t in
+        ["0+000.00", "1+000.00", "2+800.00", "#1", "#3 R 600", "#2 A 245", "#7 R 350", "500 m", "N", "(grid)"]
+    {
+        assert!(has(t), "{t} on the map: {texts:?}");
+    }
+    assert!(!has("0+100.00"), "odd hundreds unlabelled on a 2.9 km map");
+    // Axis labels are whole real grid coordinates (the drive starts at E 513200, N 5403000).
+    assert!(has("5403000") && has("513500"), "{texts:?}");
+    assert!(!page.contains("easting −"));
+    // One colour scheme with QGIS: line grey, arc red, clothoid blue.
+    let svg = figure_svg(&page, "map");
+    for c in ["#3C3C3C", "#D7191C", "#2B83BA"] {
+        assert!(svg.contains(&format!("stroke=\"{c}\"")), "{c}");
+    }
+    assert_eq!(plots::kind_css(ElementKind::Clothoid), "#2b83ba");
+}
+
+#[test]
+fn curvature_and_height_plots_mark_kinds_radii_grades_and_k() {
+    let d = sample_drive();
+    let page = render(&d.input()).unwrap();
+    let curvature = figure_svg(&page, "curvature");
+    let texts = svg_texts(curvature);
+    for t in ["#3 R 600", "#4 A 245", "#7 R 350", "#5", "fitted arc", "fitted clothoid", "fitted line"] {
+        assert!(texts.iter().any(|x| x == t), "{t} in the curvature diagram: {texts:?}");
+    }
+    assert!(curvature.contains("stroke=\"#D7191C\"") && curvature.contains("stroke=\"#2B83BA\""));
+    let texts = svg_texts(figure_svg(&page, "height"));
+    // The sample's profile: +2 % up to a crest of K 205 (600 m curve, 2.927 % change), then −0.93 %.
+    for t in ["+2.00 %", "K 205", "-0.93 %"] {
+        assert!(texts.iter().any(|x| x == t), "{t} in the height profile: {texts:?}");
+    }
+}
+
+#[test]
+fn element_table_has_coordinates_azimuths_defined_sigmas_and_scrolls() {
+    let d = sample_drive();
+    let page = render(&d.input()).unwrap();
+    let table = rows(&page, "element");
+    let e = &d.alignments[0].elements[2];
+    let end = e.pose_at(e.length_m);
+    assert_eq!(table[2][8], format!("{:.3}", e.start.easting_m));
+    assert_eq!(table[2][11], format!("{:.3}", end.northing_m));
+    assert_eq!(table[2][12], format!("{:.4}", e.start.heading_rad.to_degrees().rem_euclid(360.0)));
+    assert!(
+        page.contains("<th>σ R, m</th>")
+            && page.contains("σ R: of an arc&#39;s radius; of a clothoid&#39;s radius at its arc-side end")
+    );
+    // The table sits in a box that scrolls sideways on a narrow screen.
+    assert!(page.contains("<div class=\"scroll\">\n<table class=\"elements\">"));
+    assert!(html::CSS.contains("div.scroll{overflow-x:auto"));
 }
