@@ -115,6 +115,10 @@ fn overview(input: &ExportInput<'_>, meta: &DriveMetadata) -> Vec<(&'static str,
             num(end.zip(start).map(|(e, s)| e - s), 1)
         );
         rows.push(("time", span));
+        let utc = |t: Option<f64>| week.zip(t).and_then(|(w, t)| trasse_core::calendar::gps_to_utc_iso(w, t));
+        if let (Some(a), Some(b)) = (utc(start), utc(end)) {
+            rows.push(("time (UTC)", format!("{a} – {b}")));
+        }
     }
     let software =
         meta.software_version.clone().unwrap_or_else(|| format!("trasse {}", env!("CARGO_PKG_VERSION")));

@@ -134,7 +134,7 @@ pub fn map(alignments: &[Alignment], trajectory: Option<&Trajectory>) -> Result<
             chart.strokes.push(Stroke { ends: [left(&p, 7.0), left(&p, -7.0)], colour: Colour(0, 0, 0) });
             if k % every == 0 {
                 chart.labels.push(Label {
-                    at: left(&p, -34.0),
+                    at: left(&p, -40.0),
                     offset_px: (0, 0),
                     text: station_label(sta),
                     colour: Colour(0, 0, 0),
@@ -145,7 +145,7 @@ pub fn map(alignments: &[Alignment], trajectory: Option<&Trajectory>) -> Result<
         for (i, (e, s0)) in a.elements.iter().zip(a.element_stations_m()).enumerate() {
             let p = a.pose_at(s0 + 0.5 * e.length_m);
             chart.labels.push(Label {
-                at: left(&p, 22.0),
+                at: left(&p, 42.0),
                 offset_px: (0, 0),
                 text: element_tag(i, e),
                 colour: kind_colour(e.kind),

@@ -222,6 +222,8 @@ fn map_has_real_coordinates_station_ticks_element_tags_scale_and_north() {
     // Axis labels are whole real grid coordinates (the drive starts at E 513200, N 5403000).
     assert!(has("5403000") && has("513500"), "{texts:?}");
     assert!(!page.contains("easting −"));
+    // GPS week 2345, 345570 s: 2024-12-18 23:59:12 UTC (18 leap seconds).
+    assert!(page.contains("<td>2024-12-18T23:59:12.000Z – 2024-12-19T00:04:33.000Z</td>"), "UTC span");
     // One colour scheme with QGIS: line grey, arc red, clothoid blue.
     let svg = figure_svg(&page, "map");
     for c in ["#3C3C3C", "#D7191C", "#2B83BA"] {
