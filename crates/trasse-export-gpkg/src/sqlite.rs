@@ -478,9 +478,12 @@ pub fn check_existing(path: &Path, srs: &Srs) -> Result<()> {
     if !table_exists(&conn, "gpkg_geometry_columns").map_err(&err)? {
         return Ok(());
     }
+    // The WGS84 layers (adas_profile) are in 4326 whatever the drive's CRS; the drive's
+    // own layers tell the file's CRS.
     let other: Option<(String, i32)> = conn
         .query_row(
-            "SELECT table_name, srs_id FROM gpkg_geometry_columns WHERE srs_id != ?1 ORDER BY table_name",
+            "SELECT table_name, srs_id FROM gpkg_geometry_columns WHERE srs_id != ?1 AND srs_id != 4326 \
+             ORDER BY table_name",
             [srs.id],
             |r| Ok((r.get(0)?, r.get(1)?)),
         )
