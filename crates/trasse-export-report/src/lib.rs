@@ -16,7 +16,7 @@
 //!   [`place`]), the **element table** (scrolling sideways on a narrow screen) with
 //!   start/end coordinates and azimuths, the σ's (defined beneath it), residual RMS and design check of
 //!   [`trasse_core::alignment::ElementQuality`], and the PVI table of the profile;
-//! - the **sensor summary** and **accuracy against the reference** (SBET) when the
+//! - the **sensor summary** and **accuracy against the reference** (an SBET, comma2k19's `global_pose`) when the
 //!   caller put them into [`DriveMetadata`]; provenance (files with SHA-256, settings)
 //!   and notes.
 //!
@@ -202,7 +202,7 @@ pub fn render(input: &ExportInput<'_>) -> Result<String> {
     section(&mut o, "accuracy", "Accuracy against the reference");
     if meta.accuracy.is_empty() {
         o.push_str(
-            "<p class=\"note\">No reference trajectory (SBET) in this drive: no accuracy figures.</p>\n",
+            "<p class=\"note\">No reference trajectory (SBET or another INS solution) in this drive: no accuracy figures.</p>\n",
         );
     } else {
         o.push_str(&html::accuracy_table(&meta.accuracy));

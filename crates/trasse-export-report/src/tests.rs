@@ -161,7 +161,7 @@ fn bare_alignment_without_trajectory_or_profile_renders_notes() {
     let elements = parse(&page);
     assert_eq!(elements.iter().filter(|e| e.0 == "svg").count(), 4);
     assert!(page.contains("no heights in this drive"));
-    assert!(page.contains("No reference trajectory (SBET)"));
+    assert!(page.contains("No reference trajectory (SBET or another INS solution)"));
     assert!(page.contains("Alignment bare &lt;&amp;&gt;") && page.contains("d&amp;1"));
     assert!(page.contains("local frame (no CRS)"));
     let table = rows(&page, "element");
