@@ -1,0 +1,259 @@
+use super::*;
+use std::path::PathBuf;
+use trasse_core::alignment::ElementSpec;
+use trasse_core::{Alignment, Pose, Profile, Pvi};
+
+fn shared(rel: &str) -> Option<PathBuf> {
+    let p = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../shared").join(rel);
+    if p.exists() {
+        Some(p)
+    } else {
+        println!("skipping: {} not found (no ../shared next to the repository)", p.display());
+        None
+    }
+}
+
+fn pvi(station_m: f64, elevation_m: f64, curve_length_m: f64) -> Pvi {
+    Pvi { station_m, elevation_m, curve_length_m, sigma_elevation_m: None }
+}
+
+/// Line, clothoid into a right arc, a reverse clothoid through κ = 0 into a left arc,
+/// clothoid out, line; with a crest and a sag.
+fn sample_alignment() -> Alignment {
+    use ElementSpec::*;
+    let specs = [
+        Line { length_m: 120.0 },
+        Clothoid { length_m: 80.0, curvature_start_per_m: 0.0, curvature_end_per_m: -1.0 / 400.0 },
+        Arc { length_m: 150.0, curvature_per_m: -1.0 / 400.0 },
+        Clothoid { length_m: 90.0, curvature_start_per_m: -1.0 / 400.0, curvature_end_per_m: 1.0 / 250.0 },
+        Arc { length_m: 60.0, curvature_per_m: 1.0 / 250.0 },
+        Clothoid { length_m: 50.0, curvature_start_per_m: 1.0 / 250.0, curvature_end_per_m: 0.0 },
+        Line { length_m: 75.5 },
+    ];
+    let mut a =
+        Alignment::from_chain("A1 'Süd'", Pose::new(513_123.25, 5_403_456.5, 1.1), 1000.0, &specs).unwrap();
+    a.crs = Some("EPSG:25832".into());
+    a.profile = Some(
+        Profile::new(vec![
+            pvi(1000.0, 250.0, 0.0),
+            pvi(1200.0, 254.0, 120.0),
+            pvi(1400.0, 251.0, 100.0),
+            pvi(1625.5, 255.0, 0.0),
+        ])
+        .unwrap(),
+    );
+    a
+}
+
+/// Largest horizontal distance, heading difference and elevation difference between
+/// two alignments at every metre of the first one's stations.
+fn max_differences(a: &Alignment, b: &Alignment) -> (f64, f64, f64) {
+    let (mut d, mut h, mut z) = (0.0f64, 0.0f64, 0.0f64);
+    for s in a.sample(1.0) {
+        let p = b.pose_at(s.station_m);
+        d = d.max(p.distance_to(&s.pose));
+        h = h.max(trasse_core::angle::wrap_pi(p.heading_rad - s.pose.heading_rad).abs());
+        if let (Some(pa), Some(pb)) = (&a.profile, &b.profile) {
+            z = z.max((pa.evaluate(s.station_m).0 - pb.evaluate(s.station_m).0).abs());
+        }
+    }
+    (d, h, z)
+}
+
+#[test]
+fn writes_and_reads_back_the_same_alignment() {
+    let a = sample_alignment();
+    let options =
+        WriteOptions { unix_time_s: Some(0), project_name: Some("drive-1".into()), ..Default::default() };
+    let text = to_string(std::slice::from_ref(&a), &options).unwrap();
+    assert!(text.starts_with("ISO-10303-21;\nHEADER;"));
+    assert!(text.contains("FILE_SCHEMA(('IFC4X3_ADD2'));"));
+    assert!(text.contains("IFCPROJECTEDCRS('EPSG:25832'"));
+    assert!(
+        text.contains("IFCMAPCONVERSION(#") && text.contains(",513000.,5403000.,0.,1.,0.,1.);"),
+        "{text}"
+    );
+    for ty in [
+        "IFCCLOTHOID(",
+        "IFCCIRCLE(",
+        "IFCLINE(",
+        "IFCGRADIENTCURVE(",
+        "IFCPOLYNOMIALCURVE(",
+        ".PARABOLICARC.",
+    ] {
+        assert!(text.contains(ty), "{ty} missing");
+    }
+    // The same input gives the same bytes (GlobalIds are derived, the time is given).
+    assert_eq!(text, to_string(std::slice::from_ref(&a), &options).unwrap());
+
+    let (back, report) = read_str_with_report(&text, None).unwrap();
+    assert!(report.warnings.is_empty(), "{:?}", report.warnings);
+    assert_eq!(report.crs.as_deref(), Some("EPSG:25832"));
+    assert_eq!(back.len(), 1);
+    let b = &back[0];
+    assert_eq!(b.name, a.name);
+    assert_eq!(b.crs, a.crs);
+    assert_eq!(b.sta_start_m, 1000.0);
+    assert_eq!(b.elements.len(), a.elements.len());
+    for (x, y) in a.elements.iter().zip(&b.elements) {
+        assert_eq!(x.kind, y.kind);
+        assert!((x.length_m - y.length_m).abs() < 1e-9);
+        assert!((x.curvature_start_per_m - y.curvature_start_per_m).abs() < 1e-12);
+        assert!((x.curvature_end_per_m - y.curvature_end_per_m).abs() < 1e-12);
+    }
+    let (d, h, z) = max_differences(&a, b);
+    assert!(d < 1e-6 && h < 1e-9 && z < 1e-9, "offset {d} m, heading {h} rad, elevation {z} m");
+    let (pa, pb) = (a.profile.as_ref().unwrap(), b.profile.as_ref().unwrap());
+    assert_eq!(pa.pvis.len(), pb.pvis.len());
+    for (x, y) in pa.pvis.iter().zip(&pb.pvis) {
+        assert!((x.station_m - y.station_m).abs() < 1e-9 && (x.elevation_m - y.elevation_m).abs() < 1e-9);
+        assert!((x.curve_length_m - y.curve_length_m).abs() < 1e-9);
+    }
+}
+
+#[test]
+fn local_frame_without_crs_has_no_map_conversion() {
+    let mut a = sample_alignment();
+    a.crs = None;
+    a.profile = None;
+    let text =
+        to_string(std::slice::from_ref(&a), &WriteOptions { unix_time_s: Some(0), ..Default::default() })
+            .unwrap();
+    assert!(!text.contains("IFCMAPCONVERSION") && !text.contains("IFCGRADIENTCURVE"));
+    assert!(text.contains("'Axis','Curve2D'") && !text.contains("'FootPrint'"));
+    let (back, _) = read_str_with_report(&text, None).unwrap();
+    assert_eq!(back[0].crs, None);
+    assert!(back[0].profile.is_none());
+    let (d, _, _) = max_differences(&a, &back[0]);
+    assert!(d < 1e-6, "{d}");
+}
+
+#[test]
+fn exporter_writes_atomically_and_names_itself() {
+    let a = sample_alignment();
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("d.ifc");
+    let input = ExportInput {
+        drive_id: "d",
+        alignments: std::slice::from_ref(&a),
+        trajectory: None,
+        curvature: &[],
+        crs: None,
+        drive: None,
+    };
+    IfcExporter.export(&input, &path).unwrap();
+    let back = read_file(&path).unwrap();
+    assert_eq!(back[0].crs.as_deref(), Some("EPSG:25832"));
+    assert_eq!((IfcExporter.name(), IfcExporter.extension()), ("ifc", "ifc"));
+    let empty = ExportInput { alignments: &[], ..input };
+    let e = IfcExporter.export(&empty, &dir.path().join("e.ifc")).unwrap_err().to_string();
+    assert!(e.contains("no alignment"), "{e}");
+    assert!(!dir.path().join("e.ifc").exists());
+}
+
+#[test]
+fn bad_files_name_the_line_and_entity() {
+    let good = to_string(&[sample_alignment()], &WriteOptions { unix_time_s: Some(0), ..Default::default() })
+        .unwrap();
+    let path = std::path::Path::new("bad.ifc");
+    // A segment type trasse does not model.
+    let bad = good.replacen(".CLOTHOID.", ".BLOSSCURVE.", 1);
+    let line = bad.lines().position(|l| l.contains(".BLOSSCURVE.")).unwrap() + 1;
+    let e = read_str_with_report(&bad, Some(path)).unwrap_err().to_string();
+    assert!(e.starts_with(&format!("bad.ifc:{line}: expected #")), "{e}");
+    assert!(
+        e.contains("IFCALIGNMENTHORIZONTALSEGMENT: PredefinedType LINE") && e.contains(".BLOSSCURVE."),
+        "{e}"
+    );
+    // A dangling reference.
+    let bad = good.replacen("IFCALIGNMENTSEGMENT('", "IFCALIGNMENTSEGMENT_X('", 1);
+    let e = read_str_with_report(&bad, Some(path)).unwrap_err().to_string();
+    assert!(
+        e.contains("an instance of IFCALIGNMENTSEGMENT") && e.contains("found IFCALIGNMENTSEGMENT_X"),
+        "{e}"
+    );
+    // A syntax error.
+    let bad = good.replacen("IFCCLOTHOID(#", "IFCCLOTHOID(##", 1);
+    let line = bad.lines().position(|l| l.contains("##")).unwrap() + 1;
+    let e = read_str_with_report(&bad, Some(path)).unwrap_err().to_string();
+    assert!(e.starts_with(&format!("bad.ifc:{line}: expected an instance number")), "{e}");
+    // Not IFC 4.3.
+    let bad = good.replacen("IFC4X3_ADD2", "IFC2X3", 1);
+    let e = read_str_with_report(&bad, Some(path)).unwrap_err().to_string();
+    assert!(e.contains("an IFC 4.3 file") && e.contains("found IFC2X3"), "{e}");
+    // A negative length.
+    let bad = good.replacen(",120.,$,.LINE.)", ",-120.,$,.LINE.)", 1);
+    let e = read_str_with_report(&bad, Some(path)).unwrap_err().to_string();
+    assert!(e.contains("a valid segment") && e.contains("length must be > 0"), "{e}");
+}
+
+#[test]
+fn reads_the_buildingsmart_clothoid_test_file() {
+    let Some(path) = shared("data/real/ifc/Clothoid_100.0_inf_300_1_Meter.ifc") else { return };
+    let (a, report) = read_file_with_report(&path).unwrap();
+    assert_eq!(report.schema.as_deref(), Some("IFC4X3"));
+    assert_eq!(a.len(), 1);
+    let e = &a[0].elements[0];
+    assert_eq!(
+        (a[0].name.as_str(), e.kind, a[0].elements.len()),
+        ("Spor", trasse_core::ElementKind::Clothoid, 1)
+    );
+    // From a tangent along +x (azimuth 90°) to R 300 left over 100 m: A² = R·L.
+    assert_eq!((e.length_m, e.curvature_start_per_m), (100.0, 0.0));
+    assert!((e.curvature_end_per_m - 1.0 / 300.0).abs() < 1e-15);
+    assert!((e.start.heading_rad - std::f64::consts::FRAC_PI_2).abs() < 1e-15);
+    assert!((e.clothoid_parameter_m().unwrap() - 30_000f64.sqrt()).abs() < 1e-9);
+    // Clothoid series with τ = L²/(2A²): x = L(1 − τ²/10 + τ⁴/216), y = L(τ/3 − τ³/42 + τ⁵/1320).
+    let end = e.end();
+    let (l, t) = (100.0f64, 100.0f64 * 100.0 / 60_000.0);
+    let x = l * (1.0 - t.powi(2) / 10.0 + t.powi(4) / 216.0);
+    let y = l * (t / 3.0 - t.powi(3) / 42.0 + t.powi(5) / 1320.0);
+    assert!((end.easting_m - x).abs() < 1e-6 && (end.northing_m - y).abs() < 1e-6, "{end:?} vs ({x}, {y})");
+}
+
+#[test]
+fn reads_oda_bc001_like_the_landxml_design_and_round_trips_it() {
+    let (Some(ifc), Some(xml)) = (
+        shared("data/real/ifc/BC001_AL01_OpenDesignAlliance.ifc"),
+        shared("data/real/landxml/BC001_Alignment.xml"),
+    ) else {
+        return;
+    };
+    let (from_ifc, report) = read_file_with_report(&ifc).unwrap();
+    let from_xml = trasse_export_landxml::read_file(&xml).unwrap();
+    assert_eq!(from_ifc.len(), 11, "{:?}", report.warnings);
+    for a in &from_ifc {
+        let x =
+            from_xml.iter().find(|x| x.name == a.name).unwrap_or_else(|| panic!("{} not in LandXML", a.name));
+        assert_eq!(a.elements.len(), x.elements.len(), "{}", a.name);
+        // ODA's IFC has no stationing: distances start at 0 where the LandXML has staStart.
+        let shifted = Alignment { sta_start_m: x.sta_start_m, ..a.clone() };
+        let (d, _, _) = max_differences(x, &shifted);
+        assert!(d < 1e-3, "{}: {d} m from the LandXML design", a.name);
+    }
+    // BC001 read from LandXML, written as IFC and read back: the same to the micrometre.
+    let text = to_string(&from_xml, &WriteOptions { unix_time_s: Some(0), ..Default::default() }).unwrap();
+    let back = read_str_with_report(&text, None).unwrap().0;
+    assert_eq!(back.len(), from_xml.len());
+    for (x, b) in from_xml.iter().zip(&back) {
+        let (d, h, z) = max_differences(x, b);
+        assert!(d < 1e-6 && h < 1e-9 && z < 1e-6, "{}: {d} m, {h} rad, {z} m", x.name);
+        assert_eq!(x.profile.is_some(), b.profile.is_some());
+    }
+}
+
+#[test]
+fn thesis_track_round_trips() {
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../examples/tracks/thesis-ch5.toml");
+    let track = trasse_sim::load_track(&path).unwrap();
+    let mut a = track.alignment.clone();
+    a.crs = Some(track.crs.clone());
+    a.profile = Some(track.profile.clone());
+    let text =
+        to_string(std::slice::from_ref(&a), &WriteOptions { unix_time_s: Some(0), ..Default::default() })
+            .unwrap();
+    let b = &read_str_with_report(&text, None).unwrap().0[0];
+    let (d, h, z) = max_differences(&a, b);
+    assert!(d < 1e-6 && h < 1e-9 && z < 1e-6, "{d} m, {h} rad, {z} m");
+    assert_eq!(b.elements.len(), 13);
+}
