@@ -22,5 +22,6 @@ pub fn build() -> Registry {
     registry.register_exporter(Box::new(trasse_export_gdf::AdasExporter::default()));
     registry.register_exporter(Box::new(trasse_export_geojson::GeoJsonExporter));
     registry.register_exporter(Box::new(trasse_export_report::ReportExporter));
+    registry.register_exporter(Box::new(trasse_export_ifc::IfcExporter));
     registry
 }

@@ -1,5 +1,6 @@
 //! `trasse compare DESIGN OTHER`: how a (recovered) alignment differs from the design.
-//! Either side is a LandXML file or a core alignment model as JSON (`.json`).
+//! Either side is a LandXML file, an IFC 4.3 file (`.ifc`) or a core alignment model
+//! as JSON (`.json`).
 
 use super::BadInput;
 use anyhow::Context;
@@ -11,8 +12,8 @@ use trasse_core::Alignment;
 /// Arguments of `trasse compare`.
 #[derive(clap::Args)]
 pub struct Args {
-    /// The design (reference) alignment: LandXML, a JSON alignment model (.json) or a
-    /// simulator truth.json
+    /// The design (reference) alignment: LandXML, IFC 4.3 (.ifc), a JSON alignment
+    /// model (.json) or a simulator truth.json
     pub design: PathBuf,
     /// The alignment to compare with it (e.g. the recovered one), same formats
     pub other: PathBuf,
@@ -42,16 +43,23 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// Reads one alignment from LandXML (the one named `name`, or the file's only one;
-/// warnings go to stderr) or from JSON (a core model, or a `truth.json`).
+/// Reads one alignment from LandXML or IFC 4.3 (`.ifc`) (the one named `name`, or the
+/// file's only one; warnings go to stderr) or from JSON (a core model, or a `truth.json`).
 pub fn read_alignment(path: &Path, name: Option<&str>) -> anyhow::Result<Alignment> {
     if !path.is_file() {
         return Err(BadInput(format!("{}: no such file", path.display())).into());
     }
     let is_json = path.extension().is_some_and(|e| e.eq_ignore_ascii_case("json"));
+    let is_ifc = path.extension().is_some_and(|e| e.eq_ignore_ascii_case("ifc"));
     let alignments = if is_json {
         let text = std::fs::read_to_string(path).map_err(|e| trasse_core::Error::io(path, e))?;
         vec![alignment_from_json(&text).with_context(|| format!("reading {}", path.display()))?]
+    } else if is_ifc {
+        let (alignments, report) = trasse_export_ifc::read_file_with_report(path)?;
+        for w in &report.warnings {
+            eprintln!("warning: {w}");
+        }
+        alignments
     } else {
         let (alignments, report) = trasse_export_landxml::read_file_with_report(path)?;
         for w in &report.warnings {

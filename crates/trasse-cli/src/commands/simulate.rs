@@ -24,7 +24,7 @@ trasse simulate --track examples/tracks/short.toml --out /tmp/d --minutes 2 --se
 trasse simulate --track examples/tracks/thesis-ch5.toml --out /tmp/scen --scenario all"
 )]
 pub struct Args {
-    /// Track definition (TOML, see examples/tracks/), or a LandXML design (.xml)
+    /// Track definition (TOML, see examples/tracks/), or a LandXML (.xml) or IFC 4.3 (.ifc) design
     #[arg(long, value_name = "FILE")]
     pub track: PathBuf,
     /// Output directory (created; files of the same name are replaced)
@@ -43,10 +43,10 @@ pub struct Args {
     /// Write the IMU as binary MOTION1.BIN instead of MOTION1.TXT
     #[arg(long)]
     pub imu_binary: bool,
-    /// For a LandXML --track holding several alignments: the one to drive
+    /// For a LandXML or IFC --track holding several alignments: the one to drive
     #[arg(long, value_name = "NAME")]
     pub alignment: Option<String>,
-    /// For a LandXML --track: CRS of its coordinates when the file names none (e.g. EPSG:25832)
+    /// For a LandXML or IFC --track: CRS of its coordinates when the file names none (e.g. EPSG:25832)
     #[arg(long, value_name = "CRS")]
     pub crs: Option<String>,
 }
@@ -60,20 +60,23 @@ fn sim_error(e: SimError) -> anyhow::Error {
     }
 }
 
-/// Reads a track from TOML or a LandXML design (`.xml`).
+/// Reads a track from TOML or a LandXML (`.xml`) or IFC 4.3 (`.ifc`) design.
 fn load(path: &Path, alignment: Option<&str>, crs: Option<&str>) -> anyhow::Result<Track> {
     if !path.is_file() {
         return Err(BadInput(format!("{}: track file not found", path.display())).into());
     }
-    let is_xml = path.extension().is_some_and(|e| e.eq_ignore_ascii_case("xml"));
-    if is_xml {
+    let ext = path.extension().map(|e| e.to_string_lossy().to_ascii_lowercase());
+    if let Some(ext @ ("xml" | "ifc")) = ext.as_deref() {
         let design = super::compare::read_alignment(path, alignment)?;
         let Some(crs) = crs.map(str::to_owned).or_else(|| design.crs.clone()) else {
-            return Err(BadInput(format!(
-                "{}: the LandXML names no CoordinateSystem epsgCode; pass --crs (e.g. EPSG:25832)",
-                path.display()
-            ))
-            .into());
+            let names = if ext == "ifc" {
+                "IFC has no IfcProjectedCRS"
+            } else {
+                "LandXML names no CoordinateSystem epsgCode"
+            };
+            return Err(
+                BadInput(format!("{}: the {names}; pass --crs (e.g. EPSG:25832)", path.display())).into()
+            );
         };
         let mut track = Track::from_alignment(design, &crs).map_err(sim_error)?;
         track.source = Some(path.to_path_buf());
