@@ -257,3 +257,49 @@ fn thesis_track_round_trips() {
     assert!(d < 1e-6 && h < 1e-9 && z < 1e-6, "{d} m, {h} rad, {z} m");
     assert_eq!(b.elements.len(), 13);
 }
+
+#[test]
+fn reads_millimetres_degrees_and_a_rotated_map_conversion() {
+    // Hand-written: mm and degrees; local x axis rotated 90° (to grid north), scale 1,
+    // origin at (500000, 5400000). A 100 m line at 30° from local +x, a left arc R 200 m.
+    let text = "ISO-10303-21;\nHEADER;\nFILE_SCHEMA(('IFC4X3_ADD2'));\nENDSEC;\nDATA;\n\
+        #1=IFCSIUNIT(*,.LENGTHUNIT.,.MILLI.,.METRE.);\n\
+        #2=IFCSIUNIT(*,.PLANEANGLEUNIT.,$,.RADIAN.);\n\
+        #3=IFCMEASUREWITHUNIT(IFCPLANEANGLEMEASURE(0.017453292519943295),#2);\n\
+        #4=IFCCONVERSIONBASEDUNIT(#9,.PLANEANGLEUNIT.,'degree',#3);\n\
+        #5=IFCUNITASSIGNMENT((#1,#4));\n\
+        #6=IFCPROJECTEDCRS('EPSG:25833',$,$,$,$,$,$);\n\
+        #7=IFCMAPCONVERSION(#8,#6,500000.,5400000.,100.,0.,1.,1.);\n\
+        #10=IFCALIGNMENT('0000000000000000000001',$,'R',$,$,$,$,$);\n\
+        #11=IFCALIGNMENTHORIZONTAL('0000000000000000000002',$,$,$,$,$,$);\n\
+        #12=IFCRELNESTS('0000000000000000000003',$,$,$,#10,(#11));\n\
+        #13=IFCCARTESIANPOINT((0.,0.));\n\
+        #14=IFCALIGNMENTHORIZONTALSEGMENT($,$,#13,30.,0.,0.,100000.,$,.LINE.);\n\
+        #15=IFCALIGNMENTSEGMENT('0000000000000000000004',$,$,$,$,$,$,#14);\n\
+        #16=IFCCARTESIANPOINT((86602.54037844386,50000.));\n\
+        /* a comment */\n\
+        #17=IFCALIGNMENTHORIZONTALSEGMENT($,$,#16,30.,200000.,200000.,50000.,$,.CIRCULARARC.);\n\
+        #18=IFCALIGNMENTSEGMENT('0000000000000000000005',$,$,$,$,$,$,#17);\n\
+        #19=IFCRELNESTS('0000000000000000000006',$,$,$,#11,(#15,#18));\n\
+        ENDSEC;\nEND-ISO-10303-21;\n";
+    let (a, report) = read_str_with_report(text, None).unwrap();
+    assert_eq!(report.crs.as_deref(), Some("EPSG:25833"));
+    let a = &a[0];
+    assert_eq!((a.elements.len(), a.sta_start_m), (2, 0.0));
+    let (l, arc) = (&a.elements[0], &a.elements[1]);
+    // Local +x is grid north, so 30° from it is 120° from grid east: azimuth 330°.
+    assert_eq!((l.start.easting_m, l.start.northing_m), (500_000.0, 5_400_000.0));
+    assert!(
+        (l.start.heading_rad - 330f64.to_radians()).abs() < 1e-12,
+        "{}",
+        l.start.heading_rad.to_degrees()
+    );
+    assert!((l.length_m - 100.0).abs() < 1e-12);
+    assert!(
+        (arc.start.northing_m - 5_400_086.602_540_378).abs() < 1e-6
+            && (arc.start.easting_m - 499_950.0).abs() < 1e-6
+    );
+    assert!((arc.curvature_start_per_m - 1.0 / 200.0).abs() < 1e-15 && (arc.length_m - 50.0).abs() < 1e-12);
+    let (d, _) = a.continuity_defects();
+    assert!(d < 1e-9, "{d}");
+}

@@ -10,7 +10,7 @@ use std::path::Path;
 use trasse_core::alignment::VerticalKind;
 use trasse_core::angle::{azimuth_to_unit, wrap_pi};
 use trasse_core::error::{Error, Result};
-use trasse_core::{Alignment, Element, ElementKind};
+use trasse_core::{Alignment, Element, ElementKind, Pose};
 
 /// The schema identifier written in `FILE_SCHEMA`.
 pub const IFC_SCHEMA: &str = "IFC4X3_ADD2";
@@ -260,40 +260,27 @@ fn to_string_named(alignments: &[Alignment], options: &WriteOptions, file_name: 
         "IFCRELAGGREGATES",
         vec![g, Value::Null, Value::Null, Value::Null, Value::Ref(project), Value::refs(&alignment_ids)],
     );
-    let (date, time) =
-        trasse_core::calendar::utc_date_time(options.unix_time_s.unwrap_or_else(now_or_source_date_epoch));
+    let (date, time) = trasse_core::calendar::utc_date_time(
+        options.unix_time_s.unwrap_or_else(trasse_core::calendar::now_or_source_date_epoch),
+    );
     let app = format!("trasse {}", env!("CARGO_PKG_VERSION"));
     Ok(c.w.finish(file_name, &format!("{date}T{time}"), &app, IFC_SCHEMA))
 }
 
 /// One `IfcAlignment` with its layouts, representation and start station; returns its id.
 fn write_alignment(c: &mut Ctx, a: &Alignment, axis_context: u64) -> Result<u64> {
-    let (e0, n0) = c.origin;
     // Horizontal business logic and its composite curve, element by element.
     let mut h_segments = Vec::new();
     let mut curve_segments = Vec::new();
     for (i, e) in a.elements.iter().enumerate() {
-        let p = c.point2(e.start.easting_m - e0, e.start.northing_m - n0);
         let ty = match e.kind {
             ElementKind::Line => "LINE",
             ElementKind::Arc => "CIRCULARARC",
             ElementKind::Clothoid => "CLOTHOID",
         };
-        let params = c.w.add(
-            "IFCALIGNMENTHORIZONTALSEGMENT",
-            vec![
-                Value::Null,
-                Value::Null,
-                Value::Ref(p),
-                Value::Real(ifc_direction_rad(e.start.heading_rad)),
-                Value::Real(ifc_radius_m(e.curvature_start_per_m)),
-                Value::Real(ifc_radius_m(e.curvature_end_per_m)),
-                Value::Real(e.length_m),
-                Value::Null,
-                Value::en(ty),
-            ],
-        );
-        h_segments.push(alignment_segment(c, params));
+        let (p, segment) =
+            horizontal_segment(c, e.start, e.curvature_start_per_m, e.curvature_end_per_m, e.length_m, ty);
+        h_segments.push(segment);
         let placement = c.placement2(p, azimuth_to_unit(e.start.heading_rad));
         let code = transition(e, a.elements.get(i + 1));
         let seg = match e.kind {
@@ -326,22 +313,8 @@ fn write_alignment(c: &mut Ctx, a: &Alignment, axis_context: u64) -> Result<u64>
     // IFC 4.3 ends every layout and curve with a zero-length segment at the end point.
     let last = a.elements.last().expect("checked: alignment has elements");
     let end = last.end();
-    let p_end = c.point2(end.easting_m - e0, end.northing_m - n0);
-    let params = c.w.add(
-        "IFCALIGNMENTHORIZONTALSEGMENT",
-        vec![
-            Value::Null,
-            Value::Null,
-            Value::Ref(p_end),
-            Value::Real(ifc_direction_rad(end.heading_rad)),
-            Value::Real(0.0),
-            Value::Real(0.0),
-            Value::Real(0.0),
-            Value::Null,
-            Value::en("LINE"),
-        ],
-    );
-    h_segments.push(alignment_segment(c, params));
+    let (p_end, segment) = horizontal_segment(c, end, 0.0, 0.0, 0.0, "LINE");
+    h_segments.push(segment);
     let placement = c.placement2(p_end, azimuth_to_unit(end.heading_rad));
     let line = c.unit_line();
     curve_segments.push(c.curve_segment("DISCONTINUOUS", placement, 0.0, 0.0, line));
@@ -366,21 +339,8 @@ fn write_alignment(c: &mut Ctx, a: &Alignment, axis_context: u64) -> Result<u64>
             let length = v.sta_end_m - v.sta_start_m;
             let dg = v.grade_end - v.grade_start;
             let curve = v.kind == VerticalKind::Curve && dg != 0.0;
-            let params = c.w.add(
-                "IFCALIGNMENTVERTICALSEGMENT",
-                vec![
-                    Value::Null,
-                    Value::Null,
-                    Value::Real(dist),
-                    Value::Real(length),
-                    Value::Real(v.elevation_start_m),
-                    Value::Real(v.grade_start),
-                    Value::Real(v.grade_end),
-                    if curve { Value::Real(length / dg) } else { Value::Null },
-                    Value::en(if curve { "PARABOLICARC" } else { "CONSTANTGRADIENT" }),
-                ],
-            );
-            v_segments.push(alignment_segment(c, params));
+            let (g1, g2) = (v.grade_start, v.grade_end);
+            v_segments.push(vertical_segment(c, dist, length, v.elevation_start_m, (g1, g2), curve));
             let p = c.point2(dist, v.elevation_start_m);
             let g0 = v.grade_start;
             let placement = c.placement2(p, (1.0 / g0.hypot(1.0), g0 / g0.hypot(1.0)));
@@ -410,21 +370,14 @@ fn write_alignment(c: &mut Ctx, a: &Alignment, axis_context: u64) -> Result<u64>
         }
         if let Some(v) = elements.last() {
             let dist = v.sta_end_m - a.sta_start_m;
-            let params = c.w.add(
-                "IFCALIGNMENTVERTICALSEGMENT",
-                vec![
-                    Value::Null,
-                    Value::Null,
-                    Value::Real(dist),
-                    Value::Real(0.0),
-                    Value::Real(v.elevation_end_m),
-                    Value::Real(v.grade_end),
-                    Value::Real(v.grade_end),
-                    Value::Null,
-                    Value::en("CONSTANTGRADIENT"),
-                ],
-            );
-            v_segments.push(alignment_segment(c, params));
+            v_segments.push(vertical_segment(
+                c,
+                dist,
+                0.0,
+                v.elevation_end_m,
+                (v.grade_end, v.grade_end),
+                false,
+            ));
             let p = c.point2(dist, v.elevation_end_m);
             let g1 = v.grade_end;
             let placement = c.placement2(p, (1.0 / g1.hypot(1.0), g1 / g1.hypot(1.0)));
@@ -523,6 +476,49 @@ fn start_station_referent(c: &mut Ctx, a: &Alignment, composite: u64) -> u64 {
     referent
 }
 
+/// An `IfcAlignmentSegment` with its `IfcAlignmentHorizontalSegment` starting at
+/// `start`; returns the start point's id (shared with the curve segment) and the
+/// segment's.
+fn horizontal_segment(c: &mut Ctx, start: Pose, k1: f64, k2: f64, length_m: f64, ty: &str) -> (u64, u64) {
+    let (e0, n0) = c.origin;
+    let p = c.point2(start.easting_m - e0, start.northing_m - n0);
+    let params = c.w.add(
+        "IFCALIGNMENTHORIZONTALSEGMENT",
+        vec![
+            Value::Null,
+            Value::Null,
+            Value::Ref(p),
+            Value::Real(ifc_direction_rad(start.heading_rad)),
+            Value::Real(ifc_radius_m(k1)),
+            Value::Real(ifc_radius_m(k2)),
+            Value::Real(length_m),
+            Value::Null,
+            Value::en(ty),
+        ],
+    );
+    (p, alignment_segment(c, params))
+}
+
+/// An `IfcAlignmentSegment` with its `IfcAlignmentVerticalSegment`: a constant
+/// gradient, or (`curve`) a parabolic arc from grade `g.0` to `g.1`.
+fn vertical_segment(c: &mut Ctx, dist_m: f64, length_m: f64, z_m: f64, g: (f64, f64), curve: bool) -> u64 {
+    let params = c.w.add(
+        "IFCALIGNMENTVERTICALSEGMENT",
+        vec![
+            Value::Null,
+            Value::Null,
+            Value::Real(dist_m),
+            Value::Real(length_m),
+            Value::Real(z_m),
+            Value::Real(g.0),
+            Value::Real(g.1),
+            if curve { Value::Real(length_m / (g.1 - g.0)) } else { Value::Null },
+            Value::en(if curve { "PARABOLICARC" } else { "CONSTANTGRADIENT" }),
+        ],
+    );
+    alignment_segment(c, params)
+}
+
 fn alignment_segment(c: &mut Ctx, params: u64) -> u64 {
     let g = c.guid();
     c.w.add(
@@ -555,16 +551,6 @@ pub(crate) fn parabola_length_m(g: f64, r: f64, l: f64) -> f64 {
     }
     let f = |u: f64| 0.5 * (u * u.hypot(1.0) + u.asinh());
     (f(g + r * l) - f(g)) / r
-}
-
-fn now_or_source_date_epoch() -> i64 {
-    if let Some(t) = std::env::var("SOURCE_DATE_EPOCH").ok().and_then(|v| v.trim().parse().ok()) {
-        return t;
-    }
-    std::time::SystemTime::now()
-        .duration_since(std::time::UNIX_EPOCH)
-        .map(|d| d.as_secs() as i64)
-        .unwrap_or(0)
 }
 
 /// trasse's own evaluation of the alignments every `spacing_m` (and at each end), as
