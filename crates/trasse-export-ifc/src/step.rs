@@ -541,9 +541,8 @@ fn decode_str(raw: &[u8]) -> String {
 
 /// Parses a STEP file's text; `path` only names it in errors.
 pub fn parse(text: &str, path: Option<&Path>) -> Result<StepFile> {
-    let mut p = Parser { bytes: text.as_bytes(), pos: 0, line: 1, path };
     let text = text.strip_prefix('\u{feff}').unwrap_or(text);
-    p.bytes = text.as_bytes();
+    let mut p = Parser { bytes: text.as_bytes(), pos: 0, line: 1, path };
     p.skip_ws()?;
     if p.keyword() != "ISO-10303-21" {
         return Err(p.err("ISO-10303-21; (the first line of a STEP/IFC file)"));
