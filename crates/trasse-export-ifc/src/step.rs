@@ -528,7 +528,7 @@ fn decode_str(raw: &[u8]) -> String {
         } else if rest.starts_with(b"\\S\\") && rest.len() >= 4 {
             out.push_str(&String::from_utf8_lossy(&plain));
             plain.clear();
-            out.push(char::from(rest[3] + 128));
+            out.extend(char::from_u32(u32::from(rest[3]) + 128));
             i += 4;
         } else {
             plain.push(raw[i]);

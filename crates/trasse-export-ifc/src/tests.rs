@@ -303,3 +303,23 @@ fn reads_millimetres_degrees_and_a_rotated_map_conversion() {
     let (d, _) = a.continuity_defects();
     assert!(d < 1e-9, "{d}");
 }
+
+#[test]
+fn damaged_files_give_errors_not_panics() {
+    let good = to_string(&[sample_alignment()], &WriteOptions { unix_time_s: Some(0), ..Default::default() }).unwrap();
+    let bytes = good.as_bytes();
+    // Every truncation (every 3rd byte) and a bad byte at every 5th position: an error
+    // or a (possibly smaller) model, never a panic.
+    for n in (0..bytes.len()).step_by(3) {
+        let _ = read_str_with_report(&String::from_utf8_lossy(&bytes[..n]), None);
+    }
+    let bad_bytes = [b'#', b'(', b')', b',', b'\'', b'$', b'9', b'\\', b'.', 0xC3];
+    for (k, bad) in (0..bytes.len()).step_by(5).zip(bad_bytes.iter().copied().cycle()) {
+        let mut b = bytes.to_vec();
+        b[k] = bad;
+        let _ = read_str_with_report(&String::from_utf8_lossy(&b), None);
+    }
+    // A truncated file is an error naming the line where it stops.
+    let e = read_str_with_report(&good[..good.len() / 2], Some(std::path::Path::new("cut.ifc"))).unwrap_err();
+    assert!(e.to_string().starts_with("cut.ifc:"), "{e}");
+}
