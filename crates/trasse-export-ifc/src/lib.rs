@@ -12,6 +12,9 @@
 //!   a profile) and an `IfcGradientCurve` over it (`Axis`, 3D) with `IfcLine` and
 //!   `IfcPolynomialCurve` segments;
 //! - the start station as an `IfcReferent` (`STATION`) with `Pset_Stationing.Station`;
+//! - the fit quality of recovered elements (σ of radius, length and start position,
+//!   residual RMS, points, design check) as the property set [`QUALITY_PSET`] on
+//!   their `IfcAlignmentSegment`, read back by the reader;
 //! - with a CRS, an `IfcProjectedCRS` (`Name` = `EPSG:25832`, …) and an
 //!   `IfcMapConversion` from the model context: coordinates in the file are grid
 //!   coordinates minus a false origin ([`write::false_origin`]: the first start point
@@ -63,6 +66,10 @@ pub use write::{check_points_csv, to_string, write_file, WriteOptions, IFC_SCHEM
 use std::path::Path;
 use trasse_core::registry::{ExportInput, Exporter};
 use trasse_core::Result;
+
+/// Name of the property set with the fit quality of a recovered element (names in
+/// [`write::quality_names`]; not `Pset_`, which is buildingSMART's).
+pub const QUALITY_PSET: &str = "trasse_Quality";
 
 /// The IFC 4.3 exporter of the registry (`ifc`, `ID.ifc`).
 #[derive(Debug, Clone, Copy, Default)]

@@ -6,6 +6,7 @@ use crate::step::{self, Entity, StepFile, Value};
 use std::collections::HashMap;
 use std::f64::consts::FRAC_PI_2;
 use std::path::{Path, PathBuf};
+use trasse_core::alignment::ElementQuality;
 use trasse_core::angle::normalize_azimuth;
 use trasse_core::error::{Error, Location, Result};
 use trasse_core::{Alignment, Element, Pose, Profile, Pvi};
@@ -37,7 +38,17 @@ pub fn read_file_with_report(path: impl AsRef<Path>) -> Result<(Vec<Alignment>, 
 /// Reads an IFC document given as text; `path` only names it in errors and warnings.
 pub fn read_str_with_report(text: &str, path: Option<&Path>) -> Result<(Vec<Alignment>, ReadReport)> {
     let file = step::parse(text, path)?;
-    Reader { file: &file, path: path.map(Path::to_path_buf), warnings: Vec::new() }.read()
+    // Property sets by object (IfcRelDefinesByProperties), for stationing and quality.
+    let mut psets: HashMap<u64, Vec<u64>> = HashMap::new();
+    for (_, rel) in file.of_type("IFCRELDEFINESBYPROPERTIES") {
+        let Some(pset) = rel.args.get(5).and_then(Value::as_ref_id) else { continue };
+        for object in
+            rel.args.get(4).and_then(Value::as_list).unwrap_or(&[]).iter().filter_map(Value::as_ref_id)
+        {
+            psets.entry(object).or_default().push(pset);
+        }
+    }
+    Reader { file: &file, path: path.map(Path::to_path_buf), warnings: Vec::new(), psets }.read()
 }
 
 /// Grid placement of the file's local coordinates (`IfcMapConversion`).
@@ -68,6 +79,7 @@ struct Reader<'a> {
     file: &'a StepFile,
     path: Option<PathBuf>,
     warnings: Vec<String>,
+    psets: HashMap<u64, Vec<u64>>,
 }
 
 /// Length and angle unit factors (to metres and radians).
@@ -287,18 +299,19 @@ impl<'a> Reader<'a> {
         Ok((alignments, report))
     }
 
-    /// The design parameters of the segments nested in a layout, in order.
+    /// The segments nested in a layout, in order: (IfcAlignmentSegment id, its design
+    /// parameters' id, the design parameters).
     fn segments(
         &self,
         layout: u64,
         nests: &HashMap<u64, Vec<u64>>,
         ty: &str,
-    ) -> Result<Vec<(u64, &'a Entity)>> {
+    ) -> Result<Vec<(u64, u64, &'a Entity)>> {
         let mut out = Vec::new();
         for &s in nests.get(&layout).map(Vec::as_slice).unwrap_or(&[]) {
             let seg = self.entity(s, &["IFCALIGNMENTSEGMENT"])?;
             let p = self.reference(s, seg, 7, "DesignParameters")?;
-            out.push((p, self.entity(p, &[ty])?));
+            out.push((s, p, self.entity(p, &[ty])?));
         }
         Ok(out)
     }
@@ -314,7 +327,7 @@ impl<'a> Reader<'a> {
         let count = segments.len();
         let rotation = map.sin.atan2(map.cos);
         let mut elements = Vec::with_capacity(count);
-        for (k, (id, e)) in segments.into_iter().enumerate() {
+        for (k, (segment, id, e)) in segments.into_iter().enumerate() {
             let length_m = self.num(id, e, 6, "SegmentLength")? * units.length_m * map.scale;
             if length_m == 0.0 {
                 if k + 1 < count {
@@ -363,7 +376,10 @@ impl<'a> Reader<'a> {
                     ))
                 }
             };
-            elements.push(element.map_err(|err| self.err(id, "a valid segment", Some(err.to_string())))?);
+            let mut element =
+                element.map_err(|err| self.err(id, "a valid segment", Some(err.to_string())))?;
+            element.quality = self.quality(segment);
+            elements.push(element);
         }
         Ok(elements)
     }
@@ -393,25 +409,47 @@ impl<'a> Reader<'a> {
         Ok(best.map(|(d, s)| s - d).unwrap_or(0.0))
     }
 
-    /// `Pset_Stationing.Station` of an object.
-    fn stationing(&self, object: u64) -> Option<f64> {
-        for (_, rel) in self.file.of_type("IFCRELDEFINESBYPROPERTIES") {
-            let related = rel.args.get(4)?.as_list()?;
-            if !related.iter().any(|v| v.as_ref_id() == Some(object)) {
+    /// The value of property `name` in property set `pset` of an object.
+    fn property(&self, object: u64, pset: &str, name: &str) -> Option<&'a Value> {
+        for id in self.psets.get(&object)? {
+            let set = self.file.entities.get(id)?;
+            if set.args.get(2).and_then(Value::as_str) != Some(pset) {
                 continue;
             }
-            let pset = self.file.entities.get(&rel.args.get(5)?.as_ref_id()?)?;
-            if pset.args.get(2).and_then(Value::as_str) != Some("Pset_Stationing") {
-                continue;
-            }
-            for p in pset.args.get(4)?.as_list()?.iter().filter_map(Value::as_ref_id) {
+            for p in set.args.get(4)?.as_list()?.iter().filter_map(Value::as_ref_id) {
                 let prop = self.file.entities.get(&p)?;
-                if prop.args.first().and_then(Value::as_str) == Some("Station") {
-                    return prop.args.get(2)?.as_f64();
+                if prop.ty == "IFCPROPERTYSINGLEVALUE"
+                    && prop.args.first().and_then(Value::as_str) == Some(name)
+                {
+                    return prop.args.get(2);
                 }
             }
         }
         None
+    }
+
+    /// `Pset_Stationing.Station` of an object.
+    fn stationing(&self, object: u64) -> Option<f64> {
+        self.property(object, "Pset_Stationing", "Station")?.as_f64()
+    }
+
+    /// The fit quality trasse writes on a segment ([`crate::QUALITY_PSET`]).
+    fn quality(&self, segment: u64) -> Option<ElementQuality> {
+        use crate::write::quality_names as n;
+        self.psets.get(&segment)?;
+        let num = |name| self.property(segment, crate::QUALITY_PSET, name).and_then(Value::as_f64);
+        let q = ElementQuality {
+            sigma_radius_m: num(n::SIGMA_RADIUS),
+            sigma_length_m: num(n::SIGMA_LENGTH),
+            sigma_position_m: num(n::SIGMA_POSITION),
+            residual_rms_m: num(n::RESIDUAL_RMS),
+            points: num(n::POINTS).map(|p| p as u64),
+            design_check: self
+                .property(segment, crate::QUALITY_PSET, n::DESIGN_CHECK)
+                .and_then(Value::as_str)
+                .map(str::to_owned),
+        };
+        (q != ElementQuality::default()).then_some(q)
     }
 
     /// The vertical layout as PVIs: a grade break between two constant gradients is a
@@ -436,7 +474,7 @@ impl<'a> Reader<'a> {
             curve_length_m,
             sigma_elevation_m: None,
         };
-        for (id, e) in segments {
+        for (_, id, e) in segments {
             let l = units.length_m;
             let s0 = sta_start_m + self.num(id, e, 2, "StartDistAlong")? * l;
             let len = self.num(id, e, 3, "HorizontalLength")? * l;

@@ -33,6 +33,14 @@ fn sample_alignment() -> Alignment {
     let mut a =
         Alignment::from_chain("A1 'Süd'", Pose::new(513_123.25, 5_403_456.5, 1.1), 1000.0, &specs).unwrap();
     a.crs = Some("EPSG:25832".into());
+    a.elements[2].quality = Some(trasse_core::alignment::ElementQuality {
+        sigma_radius_m: Some(1.25),
+        sigma_length_m: Some(0.5),
+        residual_rms_m: Some(0.012),
+        points: Some(42),
+        design_check: Some("A < R/3 (RAS-L)".into()),
+        ..Default::default()
+    });
     a.profile = Some(
         Profile::new(vec![
             pvi(1000.0, 250.0, 0.0),
@@ -100,7 +108,13 @@ fn writes_and_reads_back_the_same_alignment() {
         assert!((x.length_m - y.length_m).abs() < 1e-9);
         assert!((x.curvature_start_per_m - y.curvature_start_per_m).abs() < 1e-12);
         assert!((x.curvature_end_per_m - y.curvature_end_per_m).abs() < 1e-12);
+        assert_eq!(x.quality, y.quality, "fit quality read back from the trasse_Quality set");
     }
+    assert!(
+        text.contains("IFCPROPERTYSET(")
+            && text.contains("'trasse_Quality'")
+            && text.contains("IFCCOUNTMEASURE(42)")
+    );
     let (d, h, z) = max_differences(&a, b);
     assert!(d < 1e-6 && h < 1e-9 && z < 1e-9, "offset {d} m, heading {h} rad, elevation {z} m");
     let (pa, pb) = (a.profile.as_ref().unwrap(), b.profile.as_ref().unwrap());
@@ -306,7 +320,8 @@ fn reads_millimetres_degrees_and_a_rotated_map_conversion() {
 
 #[test]
 fn damaged_files_give_errors_not_panics() {
-    let good = to_string(&[sample_alignment()], &WriteOptions { unix_time_s: Some(0), ..Default::default() }).unwrap();
+    let good = to_string(&[sample_alignment()], &WriteOptions { unix_time_s: Some(0), ..Default::default() })
+        .unwrap();
     let bytes = good.as_bytes();
     // Every truncation (every 3rd byte) and a bad byte at every 5th position: an error
     // or a (possibly smaller) model, never a panic.

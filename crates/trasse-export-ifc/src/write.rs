@@ -7,6 +7,7 @@ use crate::guid::Guids;
 use crate::step::{StepWriter, Value};
 use std::f64::consts::FRAC_PI_2;
 use std::path::Path;
+use trasse_core::alignment::ElementQuality;
 use trasse_core::alignment::VerticalKind;
 use trasse_core::angle::{azimuth_to_unit, wrap_pi};
 use trasse_core::error::{Error, Result};
@@ -281,6 +282,9 @@ fn write_alignment(c: &mut Ctx, a: &Alignment, axis_context: u64) -> Result<u64>
         let (p, segment) =
             horizontal_segment(c, e.start, e.curvature_start_per_m, e.curvature_end_per_m, e.length_m, ty);
         h_segments.push(segment);
+        if let Some(q) = &e.quality {
+            write_quality(c, segment, q);
+        }
         let placement = c.placement2(p, azimuth_to_unit(e.start.heading_rad));
         let code = transition(e, a.elements.get(i + 1));
         let seg = match e.kind {
@@ -474,6 +478,62 @@ fn start_station_referent(c: &mut Ctx, a: &Alignment, composite: u64) -> u64 {
         vec![g, Value::Null, Value::Null, Value::Null, Value::refs(&[referent]), Value::Ref(pset)],
     );
     referent
+}
+
+/// Property names of the quality set ([`crate::QUALITY_PSET`]).
+pub mod quality_names {
+    /// 1σ of the radius (arcs) or of the end radius (clothoids), m.
+    pub const SIGMA_RADIUS: &str = "SigmaRadius";
+    /// 1σ of the element length, m.
+    pub const SIGMA_LENGTH: &str = "SigmaLength";
+    /// 1σ of the start position, m.
+    pub const SIGMA_POSITION: &str = "SigmaPosition";
+    /// RMS of the position residuals of the fitted points, m.
+    pub const RESIDUAL_RMS: &str = "ResidualRms";
+    /// Number of observed points fitted.
+    pub const POINTS: &str = "Points";
+    /// Design-check verdict (`ok`, or what failed).
+    pub const DESIGN_CHECK: &str = "DesignCheck";
+}
+
+/// The fit quality of a recovered element as a property set on its segment.
+fn write_quality(c: &mut Ctx, segment: u64, q: &ElementQuality) {
+    use quality_names as n;
+    let mut props = Vec::new();
+    for (name, v) in [
+        (n::SIGMA_RADIUS, q.sigma_radius_m),
+        (n::SIGMA_LENGTH, q.sigma_length_m),
+        (n::SIGMA_POSITION, q.sigma_position_m),
+        (n::RESIDUAL_RMS, q.residual_rms_m),
+    ] {
+        if let Some(v) = v.filter(|v| v.is_finite()) {
+            props.push(property(c, name, Value::length(v)));
+        }
+    }
+    if let Some(p) = q.points {
+        let count = Value::Typed("IFCCOUNTMEASURE".into(), Box::new(Value::Int(p as i64)));
+        props.push(property(c, n::POINTS, count));
+    }
+    if let Some(d) = &q.design_check {
+        props.push(property(c, n::DESIGN_CHECK, Value::Typed("IFCLABEL".into(), Box::new(Value::str(d)))));
+    }
+    if props.is_empty() {
+        return;
+    }
+    let g = c.guid();
+    let pset = c.w.add(
+        "IFCPROPERTYSET",
+        vec![g, Value::Null, Value::str(crate::QUALITY_PSET), Value::Null, Value::refs(&props)],
+    );
+    let g = c.guid();
+    c.w.add(
+        "IFCRELDEFINESBYPROPERTIES",
+        vec![g, Value::Null, Value::Null, Value::Null, Value::refs(&[segment]), Value::Ref(pset)],
+    );
+}
+
+fn property(c: &mut Ctx, name: &str, value: Value) -> u64 {
+    c.w.add("IFCPROPERTYSINGLEVALUE", vec![Value::str(name), Value::Null, value, Value::Null])
 }
 
 /// An `IfcAlignmentSegment` with its `IfcAlignmentHorizontalSegment` starting at
