@@ -34,18 +34,6 @@ pub fn utc_date_time(unix_s: i64) -> (String, String) {
     (format!("{y:04}-{m:02}-{d:02}"), format!("{:02}:{:02}:{:02}", secs / 3600, secs / 60 % 60, secs % 60))
 }
 
-/// The Unix time, s, for time stamps in written files: `SOURCE_DATE_EPOCH` when set
-/// (so that reproducible builds can pin it), else now.
-pub fn now_or_source_date_epoch() -> i64 {
-    if let Some(t) = std::env::var("SOURCE_DATE_EPOCH").ok().and_then(|v| v.trim().parse().ok()) {
-        return t;
-    }
-    std::time::SystemTime::now()
-        .duration_since(std::time::UNIX_EPOCH)
-        .map(|d| d.as_secs() as i64)
-        .unwrap_or(0)
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -261,9 +261,8 @@ fn to_string_named(alignments: &[Alignment], options: &WriteOptions, file_name: 
         "IFCRELAGGREGATES",
         vec![g, Value::Null, Value::Null, Value::Null, Value::Ref(project), Value::refs(&alignment_ids)],
     );
-    let (date, time) = trasse_core::calendar::utc_date_time(
-        options.unix_time_s.unwrap_or_else(trasse_core::calendar::now_or_source_date_epoch),
-    );
+    let (date, time) =
+        trasse_core::calendar::utc_date_time(options.unix_time_s.unwrap_or_else(source_date_epoch_or_now));
     let app = format!("trasse {}", env!("CARGO_PKG_VERSION"));
     Ok(c.w.finish(file_name, &format!("{date}T{time}"), &app, IFC_SCHEMA))
 }
@@ -638,4 +637,16 @@ pub fn check_points_csv(alignments: &[Alignment], spacing_m: f64) -> String {
         }
     }
     out
+}
+
+/// `SOURCE_DATE_EPOCH` when set (reproducible outputs), else now, Unix s. (main has
+/// this as `trasse_core::calendar::source_date_epoch_or_now`: use that after the merge.)
+fn source_date_epoch_or_now() -> i64 {
+    if let Some(t) = std::env::var("SOURCE_DATE_EPOCH").ok().and_then(|v| v.trim().parse().ok()) {
+        return t;
+    }
+    std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map(|d| d.as_secs() as i64)
+        .unwrap_or(0)
 }

@@ -43,9 +43,8 @@ pub fn to_string(alignments: &[Alignment], options: &WriteOptions) -> Result<Str
     for a in alignments {
         check_writable(a)?;
     }
-    let (date, time) = trasse_core::calendar::utc_date_time(
-        options.unix_time_s.unwrap_or_else(trasse_core::calendar::now_or_source_date_epoch),
-    );
+    let (date, time) =
+        trasse_core::calendar::utc_date_time(options.unix_time_s.unwrap_or_else(now_or_source_date_epoch));
     let crs = options.crs.clone().or_else(|| alignments.iter().find_map(|a| a.crs.clone()));
     let mut w = Writer::new_with_indent(Vec::new(), b' ', 2);
     let io_err = |e: io::Error| Error::invalid("LandXML export", e.to_string());
@@ -345,6 +344,16 @@ fn write_profile<W: io::Write>(w: &mut Writer<W>, p: &Profile, name: &str) -> io
 }
 
 /// `SOURCE_DATE_EPOCH` when set (reproducible outputs), else the current time.
+fn now_or_source_date_epoch() -> i64 {
+    if let Some(t) = std::env::var("SOURCE_DATE_EPOCH").ok().and_then(|v| v.trim().parse().ok()) {
+        return t;
+    }
+    std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map(|d| d.as_secs() as i64)
+        .unwrap_or(0)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -43,26 +43,24 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// Reads one alignment from LandXML or IFC 4.3 (`.ifc`) (the one named `name`, or the
-/// file's only one; warnings go to stderr) or from JSON (a core model, or a `truth.json`).
+/// Reads one alignment from LandXML (the one named `name`, or the file's only one;
+/// warnings go to stderr) or from JSON (a core model, or a `truth.json`).
 pub fn read_alignment(path: &Path, name: Option<&str>) -> anyhow::Result<Alignment> {
     if !path.is_file() {
         return Err(BadInput(format!("{}: no such file", path.display())).into());
     }
     let is_json = path.extension().is_some_and(|e| e.eq_ignore_ascii_case("json"));
-    let is_ifc = path.extension().is_some_and(|e| e.eq_ignore_ascii_case("ifc"));
     let alignments = if is_json {
         let text = std::fs::read_to_string(path).map_err(|e| trasse_core::Error::io(path, e))?;
         vec![alignment_from_json(&text).with_context(|| format!("reading {}", path.display()))?]
-    } else if is_ifc {
-        let (alignments, report) = trasse_export_ifc::read_file_with_report(path)?;
-        for w in &report.warnings {
-            eprintln!("warning: {w}");
-        }
-        alignments
     } else {
-        let (alignments, report) = trasse_export_landxml::read_file_with_report(path)?;
-        for w in &report.warnings {
+        // IFC 4.3 by its extension, LandXML otherwise.
+        let (alignments, warnings) = if path.extension().is_some_and(|e| e.eq_ignore_ascii_case("ifc")) {
+            trasse_export_ifc::read_file_with_report(path).map(|(a, r)| (a, r.warnings))?
+        } else {
+            trasse_export_landxml::read_file_with_report(path).map(|(a, r)| (a, r.warnings))?
+        };
+        for w in &warnings {
             eprintln!("warning: {w}");
         }
         alignments
