@@ -6,12 +6,14 @@
 # Also: the IFC reads back as the same alignment (`trasse compare`, offset < 1 mm).
 # Sources: the example drive (trasse convert --format ifc), the thesis track, BC001
 # (LandXML) and the real IFC files of ../shared/data/real/ifc/ rewritten by us.
-# Needs python3 with ifcopenshell and pytest (.ci/run installs them; TRASSE_PYTHON
-# overrides the interpreter). Runs after `cargo build --release`.
+# Needs a Python with ifcopenshell and pytest: .ci/run installs them in
+# /opt/trasse-ifc-venv (used when present, else python3; TRASSE_PYTHON overrides). Runs after `cargo build --release`.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 trasse=target/release/trasse
-python=${TRASSE_PYTHON:-python3}
+default_python=python3
+[ -x /opt/trasse-ifc-venv/bin/python ] && default_python=/opt/trasse-ifc-venv/bin/python
+python=${TRASSE_PYTHON:-$default_python}
 checker=crates/trasse-export-ifc/tests/ifc_check.py
 [ -x "$trasse" ] || { echo "ifc check: $trasse missing (run cargo build --release)"; exit 1; }
 "$python" -c 'import ifcopenshell, ifcopenshell.geom, ifcopenshell.validate, _pytest' \

@@ -1,7 +1,8 @@
 //! IfcOpenShell checks our IFC: its validator passes and its geometry kernel's
 //! evaluation of the alignment curves agrees with ours within 1 mm every 10 m
 //! (`tests/ifc_check.py`). Needs a Python with `ifcopenshell` and `pytest` (the
-//! validator's rule executor): `$TRASSE_PYTHON`, else `python3`; skips with a printed
+//! validator's rule executor): `$TRASSE_PYTHON`, else `/opt/trasse-ifc-venv` (where
+//! `.ci/run` installs them), else `python3`; skips with a printed
 //! reason when there is none.
 
 use std::path::{Path, PathBuf};
@@ -11,7 +12,15 @@ use trasse_core::{Alignment, Pose};
 use trasse_export_ifc::{check_points_csv, write_file, WriteOptions};
 
 fn python() -> Option<String> {
-    let python = std::env::var("TRASSE_PYTHON").unwrap_or_else(|_| "python3".into());
+    // .ci/run installs ifcopenshell in this venv (Debian's python3 refuses pip, PEP 668).
+    let venv = "/opt/trasse-ifc-venv/bin/python";
+    let python = std::env::var("TRASSE_PYTHON").unwrap_or_else(|_| {
+        if Path::new(venv).exists() {
+            venv.into()
+        } else {
+            "python3".into()
+        }
+    });
     let probe = Command::new(&python)
         .args(["-c", "import ifcopenshell, ifcopenshell.geom, ifcopenshell.validate, _pytest"])
         .output();
