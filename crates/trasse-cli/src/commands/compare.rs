@@ -1,5 +1,6 @@
 //! `trasse compare DESIGN OTHER`: how a (recovered) alignment differs from the design.
-//! Either side is a LandXML file or a core alignment model as JSON (`.json`).
+//! Either side is a LandXML file, an IFC 4.3 file (`.ifc`) or a core alignment model
+//! as JSON (`.json`).
 
 use super::BadInput;
 use anyhow::Context;
@@ -11,8 +12,8 @@ use trasse_core::Alignment;
 /// Arguments of `trasse compare`.
 #[derive(clap::Args)]
 pub struct Args {
-    /// The design (reference) alignment: LandXML, a JSON alignment model (.json) or a
-    /// simulator truth.json
+    /// The design (reference) alignment: LandXML, IFC 4.3 (.ifc), a JSON alignment
+    /// model (.json) or a simulator truth.json
     pub design: PathBuf,
     /// The alignment to compare with it (e.g. the recovered one), same formats
     pub other: PathBuf,
@@ -65,8 +66,13 @@ pub fn read_alignment(path: &Path, name: Option<&str>) -> anyhow::Result<Alignme
         })?;
         vec![alignment_from_json(&text).with_context(|| format!("reading {}", path.display()))?]
     } else {
-        let (alignments, report) = trasse_export_landxml::read_file_with_report(path)?;
-        for w in &report.warnings {
+        // IFC 4.3 by its extension, LandXML otherwise.
+        let (alignments, warnings) = if path.extension().is_some_and(|e| e.eq_ignore_ascii_case("ifc")) {
+            trasse_export_ifc::read_file_with_report(path).map(|(a, r)| (a, r.warnings))?
+        } else {
+            trasse_export_landxml::read_file_with_report(path).map(|(a, r)| (a, r.warnings))?
+        };
+        for w in &warnings {
             eprintln!("warning: {w}");
         }
         alignments
