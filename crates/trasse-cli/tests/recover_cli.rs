@@ -70,6 +70,34 @@ fn a_trajectory_that_jumps_faster_than_a_vehicle_is_refused() {
 }
 
 #[test]
+fn out_of_range_smoothing_and_a_track_that_reverses_exit_2_without_outputs() {
+    let dir = tempfile::tempdir().unwrap();
+    // 10 m/s east for 60 s at 10 Hz, then back west along the same line.
+    let mut csv = String::from(trasse_core::trajectory::CSV_HEADER);
+    csv.push('\n');
+    for i in 0..1200 {
+        let east = if i < 600 { i as f64 } else { 1199.5 - i as f64 };
+        csv.push_str(&format!("{:.3},{east:.4},0.0,,,,,,fused\n", 1000.0 + 0.1 * i as f64));
+    }
+    let t = dir.path().join("t.csv");
+    std::fs::write(&t, csv).unwrap();
+    let out_dir = dir.path().join("a");
+    let (t, o) = (t.to_str().unwrap(), out_dir.to_str().unwrap());
+    // `--smoothing 1e308` once panicked (index out of bounds, exit 101).
+    let out = trasse(&["recover", t, "--out", o, "--smoothing", "1e308"]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    assert!(stderr.contains("smoothing σ") && stderr.contains("outside"), "{stderr}");
+    assert!(!out_dir.exists(), "nothing written");
+    // Out and back: once exit 0 and "1 elements over 0.1 m".
+    let out = trasse(&["recover", t, "--out", o]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    assert!(stderr.contains("reverses on itself"), "{stderr}");
+    assert!(!out_dir.exists(), "nothing written");
+}
+
+#[test]
 fn what_georef_writes_of_a_100_hz_drive_reads_back_into_recover() {
     let Some(seg) = common::comma2k19_segment() else { return };
     let dir = tempfile::tempdir().unwrap();

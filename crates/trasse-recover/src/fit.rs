@@ -694,6 +694,10 @@ pub fn fit_unless_hopeless(
     let mut radius = INITIAL_TRUST_M;
     let mut damping_rounds = 0;
     let mut trial_feet = feet.to_vec();
+    // The cost of residuals of 10 nm RMS: below it, differences are rounding
+    // (an exact straight line otherwise took 15–18 iterations at a cost of 1e-13).
+    let floor =
+        NUMERICAL_RMS_M * NUMERICAL_RMS_M * idx.iter().map(|&i| pts.inv_sigma[i].powi(2)).sum::<f64>();
     while iterations < max_iter {
         iterations += 1;
         let Some(step) = solve_step(&eval.stages, setup, mu) else {
@@ -740,7 +744,7 @@ pub fn fit_unless_hopeless(
             mu *= (1.0 / 3.0f64).max(1.0 - (2.0 * rho.clamp(0.0, 1.0) - 1.0).powi(3));
             mu = mu.max(1e-12);
             nu = 2.0;
-            if gain <= STOP_GAIN * eval.cost + 1e-14 || predicted <= 1e-9 * eval.cost {
+            if gain <= STOP_GAIN * eval.cost + floor || predicted <= 1e-9 * eval.cost {
                 break;
             }
             if converged(&eval, setup) {
@@ -752,7 +756,8 @@ pub fn fit_unless_hopeless(
         } else {
             mu *= nu;
             nu *= 2.0;
-            if mu > 1e8 {
+            // A step refused at a cost that is rounding already: no damping helps.
+            if mu > 1e8 || eval.cost <= floor {
                 break;
             }
         }
@@ -768,6 +773,9 @@ pub fn fit_unless_hopeless(
     }
     FitOutcome { eval, iterations }
 }
+
+/// Residual RMS below which a fit has converged, m (10 nm): rounding, not data.
+const NUMERICAL_RMS_M: f64 = 1e-8;
 
 /// Whether the undamped Gauss–Newton step from `eval` would gain less than
 /// [`STOP_REMAINING`] of the cost.

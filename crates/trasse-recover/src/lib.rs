@@ -105,6 +105,12 @@ pub struct RecoverOptions {
     pub max_iterations: usize,
     /// Passes of model selection.
     pub selection_passes: usize,
+    /// Largest radius recovered as a curve, m: an arc flatter than this, or a clothoid
+    /// whose curvature stays below its inverse, is a tangent (Civil 3D's Best Fit has
+    /// the same setting, "Maximum Radius For Curve Detection"). The default, 25 km, lies
+    /// well above the radii designs use (RAS-L's largest recommended radii are a few
+    /// kilometres) and below the curvature a straight's noise or drift shows.
+    pub max_curve_radius_m: f64,
     /// Points per block on long tracks: a track of more points is recovered in
     /// overlapping blocks of about this many, joined and fitted once more as a whole,
     /// so that time grows linearly with its length (and blocks run in parallel). 0: never.
@@ -125,8 +131,46 @@ impl Default for RecoverOptions {
             stop_speed_mps: 0.2,
             max_iterations: 40,
             selection_passes: 8,
+            max_curve_radius_m: 25_000.0,
             block_points: 60_000,
         }
+    }
+}
+
+impl RecoverOptions {
+    /// Checks every option against the range in which recovery means something; the
+    /// error names the option, its value and the range. [`recover`] and
+    /// [`recover_points`] call it first (a σ of 1e308 m once made the smoothing's
+    /// weights 0 and recovery panic).
+    pub fn validate(&self) -> Result<()> {
+        fn within(name: &str, v: f64, lo: f64, hi: f64, unit: &str) -> Result<()> {
+            if v.is_finite() && (lo..=hi).contains(&v) {
+                Ok(())
+            } else {
+                Err(Error::invalid(
+                    format!("recovery option {name}"),
+                    format!("{v}{unit} is outside {lo}–{hi}{unit}"),
+                ))
+            }
+        }
+        if let Smoothing::SigmaM(s) = self.smoothing {
+            within("smoothing σ", s, 1e-4, 100.0, " m")?;
+        }
+        within("sta_start_m", self.sta_start_m, -1e8, 1e8, " m")?;
+        if let Some(v) = self.design_speed_kmh {
+            within("design speed", v, 10.0, 300.0, " km/h")?;
+        }
+        within("min_element_m", self.min_element_m, 1.0, 1000.0, " m")?;
+        within("penalty_scale", self.penalty_scale, 1e-3, 1e3, "")?;
+        within("min_step_m", self.min_step_m, 0.0, 100.0, " m")?;
+        within("stop_speed_mps", self.stop_speed_mps, 0.0, 10.0, " m/s")?;
+        within("max_iterations", self.max_iterations as f64, 1.0, 10_000.0, "")?;
+        within("max_curve_radius_m", self.max_curve_radius_m, 500.0, 1e7, " m")?;
+        within("selection_passes", self.selection_passes as f64, 0.0, 1000.0, "")?;
+        if self.block_points != 0 {
+            within("block_points", self.block_points as f64, 1000.0, 1e9, " (or 0)")?;
+        }
+        Ok(())
     }
 }
 
@@ -168,6 +212,7 @@ pub struct Recovery {
 /// ([`trasse_core::trajectory::MAX_ROAD_SPEED_MPS`]) is an error: its jumps are faults
 /// of its source, and no alignment fits them.
 pub fn recover(trajectory: &Trajectory, options: &RecoverOptions) -> Result<Recovery> {
+    options.validate()?;
     let ep = &trajectory.epochs;
     let jumps = trajectory.impossible_steps();
     if let Some(j) = jumps.first() {
@@ -221,6 +266,7 @@ pub fn recover_points(
     sigma_m: Option<&[f64]>,
     options: &RecoverOptions,
 ) -> Result<Recovery> {
+    options.validate()?;
     let input = recover::Input {
         e: easting_m,
         n: northing_m,

@@ -89,6 +89,52 @@ fn observe(c: &Cleaned, opts: &RecoverOptions, sigma_known: bool) -> Observed {
     Observed { stations: s, curve, lambda, bandwidth_m: bw, noise_var }
 }
 
+/// Radius below which no vehicle turns, m: a van's turning circle has a radius of about
+/// 6 m at its outer wheel, a road's tightest hairpin about 10 m.
+pub(crate) const MIN_TURN_RADIUS_M: f64 = 4.0;
+
+/// Refuses a trajectory that turns more sharply than any vehicle can
+/// ([`MIN_TURN_RADIUS_M`]) over a few metres (and at least two point spacings): one
+/// that reverses on itself, or turns corners on the spot (a zigzag of 90° corners). No
+/// alignment of tangents, arcs and clothoids describes it. Without this check such a track was
+/// "recovered" as one line 0 m long (out and back), or the fit crawled for a minute
+/// through clothoids of sub-metre radii and returned nonsense (a zigzag).
+fn check_turns(obs: &Observed, c: &Cleaned, spacing_m: f64) -> Result<()> {
+    let window_m = (2.0 * spacing_m).max(5.0);
+    let (st, th) = (&obs.stations, &obs.curve.heading_rad);
+    let mut j = 0;
+    let mut worst: Option<(f64, usize, f64)> = None;
+    for i in 0..st.len() {
+        j = j.max(i);
+        while j + 1 < st.len() && st[j] < st[i] + window_m {
+            j += 1;
+        }
+        let over_m = st[j] - st[i];
+        let turn = (th[j] - th[i]).abs();
+        if over_m > 0.0 && turn > over_m / MIN_TURN_RADIUS_M {
+            if worst.is_none_or(|w| turn > w.0) {
+                worst = Some((turn, i, over_m));
+            }
+        } else if worst.is_some() {
+            // The first such stretch, at its sharpest.
+            break;
+        }
+    }
+    let Some((turn, i, over_m)) = worst else { return Ok(()) };
+    Err(Error::invalid(
+        "trajectory",
+        format!(
+            "turns {:.0}° within {over_m:.1} m from point {} (station {:.1} m): sharper than any \
+             vehicle turns (a radius below {MIN_TURN_RADIUS_M} m) — it reverses on itself or turns \
+             a corner on the spot, which no alignment of tangents, arcs and clothoids describes; \
+             split the trajectory there",
+            turn.to_degrees(),
+            c.first_index[i] + 1,
+            st[i]
+        ),
+    ))
+}
+
 /// The local noise σ of each curvature cell ([`local_noise_sigma`]), at least the
 /// track's `sigma_k` floor; cells within `lag` of each other share their noise.
 fn cell_sigmas(kappa_cells: &[f64], sigma_k: f64, lag: usize) -> Vec<f64> {
@@ -221,6 +267,7 @@ pub(crate) fn run(input: &Input, opts: &RecoverOptions) -> Result<Recovery> {
         return Err(Error::invalid("trajectory", format!("covers only {total:.1} m")));
     }
     let spacing = total / (c.e.len() - 1) as f64;
+    check_turns(&obs, &c, spacing)?;
     // Segmentation grid: about the smoother's kernel width, never finer than the data.
     let step = (0.75 * obs.bandwidth_m).clamp(spacing, 10f64.max(spacing));
     let kappa_cells = bin(&obs.stations, &obs.curve.curvature_per_m, step);
@@ -289,6 +336,11 @@ fn fit_with_fallback(prep: &Prepared, opts: &RecoverOptions) -> Fitted {
     if !var.is_finite() || var <= 0.0 {
         return first;
     }
+    // Below a millimetre the spline's residuals are rounding, not noise (as in
+    // `noise_model`): an exact straight line's 1e-20 m² made its exact fit "50 times
+    // the noise" and the whole model was fitted twice more.
+    let mean_w = prep.c.w.iter().sum::<f64>() / prep.c.w.len().max(1) as f64;
+    let var = var.max(1e-6 * mean_w);
     // Overall, or on a piece that even its own re-segmentation left far off.
     let ratio = |f: &Fitted| {
         let all = f.out.eval.cost / (f.out.eval.residuals.max(1) as f64 * var);
@@ -401,7 +453,7 @@ fn fit_model(prep: &Prepared, opts: &RecoverOptions, estimate_bias: bool, dr_pri
     // Radii beyond any design are tangents, whatever the fit prefers; and before model
     // selection too, where runs of such pieces (a long tangent as nearly straight
     // clothoids of any lengths) leave every global fit a flat valley to crawl along.
-    let flat = if dr_prior { DR_TANGENT_KAPPA } else { MAX_DESIGN_KAPPA };
+    let flat = line_below_kappa(opts, dr_prior);
     if flatten(&mut chain, flat) {
         let setup = setup_of(&chain);
         out = fit(&mut chain, &pts, &idx, &mut feet, &setup, opts.max_iterations);
@@ -442,7 +494,7 @@ fn settle_model(
     estimate_bias: bool,
     dr_prior: bool,
 ) -> Fitted {
-    flatten(&mut chain, if dr_prior { DR_TANGENT_KAPPA } else { MAX_DESIGN_KAPPA });
+    flatten(&mut chain, line_below_kappa(opts, dr_prior));
     let setup = Setup::whole_chain(&chain, estimate_bias);
     let out = fit(&mut chain, pts, idx, &mut feet, &setup, opts.max_iterations);
     let params =
@@ -654,8 +706,21 @@ fn flatten(chain: &mut Chain, kappa: f64) -> bool {
     changed
 }
 
-/// Curvature below which any arc is a tangent (R > 100 km).
-const MAX_DESIGN_KAPPA: f64 = 1e-5;
+/// Largest relative difference between a recovered alignment's length and the arc
+/// length of the smoothed positions (plus 10 m).
+const MAX_LENGTH_MISMATCH: f64 = 0.05;
+
+/// Curvature below which any arc is a tangent: that of
+/// [`RecoverOptions::max_curve_radius_m`], on a dead-reckoned track at least
+/// [`DR_TANGENT_KAPPA`].
+pub(crate) fn line_below_kappa(opts: &RecoverOptions, dr_prior: bool) -> f64 {
+    let k = 1.0 / opts.max_curve_radius_m;
+    if dr_prior {
+        k.max(DR_TANGENT_KAPPA)
+    } else {
+        k
+    }
+}
 
 /// Quality, profile, design checks and the curvature series of a fitted model.
 fn finish(input: &Input, opts: &RecoverOptions, prep: &Prepared, fitted: Fitted) -> Result<Recovery> {
@@ -673,6 +738,18 @@ fn finish(input: &Input, opts: &RecoverOptions, prep: &Prepared, fitted: Fitted)
                  its trajectory within {} m): the positions are too noisy or do not follow a road's \
                  tangents, arcs and clothoids",
                 crate::MAX_RESIDUAL_RMS_M
+            ),
+        ));
+    }
+    // An alignment much shorter or longer than the track it fits describes another one.
+    let observed_m = obs.stations[obs.stations.len() - 1];
+    let fitted_m = chain.length_m();
+    if (fitted_m - observed_m).abs() > MAX_LENGTH_MISMATCH * observed_m + 10.0 {
+        return Err(Error::invalid(
+            "trajectory",
+            format!(
+                "the best alignment found is {fitted_m:.1} m long where the positions cover \
+                 {observed_m:.1} m: they do not follow one road's tangents, arcs and clothoids"
             ),
         ));
     }

@@ -4,7 +4,8 @@
 //! programming with PELT pruning, Killick, Fearnhead & Eckley 2012), with the Bayesian
 //! information criterion as penalty: a piece costs `RSS/σ² + (p + 1)·ln n` for its `p`
 //! curvature parameters and its breakpoint. Each candidate segment's best kind comes in
-//! O(1) from prefix sums, so the search is linear in practice.
+//! O(1) from prefix sums, and the candidate set is bounded (PELT alone never prunes
+//! where nothing changes, see [`keep_best_old`]), so the search is linear.
 //!
 //! The pieces are independent here (a clothoid need not meet its neighbours); the
 //! position fit afterwards joins them into a G1/G2 chain and revises kinds.
@@ -111,7 +112,10 @@ pub fn segment(
     let mut from = vec![0usize; n + 1];
     best[0] = 0.0;
     let mut candidates: Vec<usize> = vec![0];
+    // Each candidate's `best[a] + cost(a, t)` at the current `t`.
+    let mut costs: Vec<f64> = Vec::new();
     let prune_slack = kind_pen[2];
+    let recent = RECENT_CANDIDATES.max(2 * min_cells);
     for t in min_cells..=n {
         if t < n && n - t < min_cells {
             // No cut here: the last piece would be too short.
@@ -119,19 +123,33 @@ pub fn segment(
         }
         let mut bt = f64::INFINITY;
         let mut arg = 0;
+        costs.clear();
         for &a in &candidates {
-            if t - a < min_cells {
-                continue;
-            }
-            let c = best[a] + seg_cost(a, t).0;
-            if c < bt {
+            // Too recent to end a piece at `t`: kept, not compared.
+            let c = if t - a < min_cells { f64::NEG_INFINITY } else { best[a] + seg_cost(a, t).0 };
+            costs.push(c);
+            if c > f64::NEG_INFINITY && c < bt {
                 bt = c;
                 arg = a;
             }
         }
         best[t] = bt;
         from[t] = arg;
-        candidates.retain(|&a| t - a < min_cells || best[a] + seg_cost(a, t).0 <= bt + prune_slack);
+        // PELT: a candidate that cannot win however the data continue goes (a piece's
+        // cost is superadditive up to one piece penalty, at most `prune_slack`).
+        let mut j = 0;
+        candidates.retain(|_| {
+            j += 1;
+            costs[j - 1] <= bt + prune_slack
+        });
+        let mut j = 0;
+        costs.retain(|&c| {
+            j += 1;
+            c <= bt + prune_slack
+        });
+        if candidates.len() > recent + 2 * BEST_OLD_CANDIDATES {
+            keep_best_old(&mut candidates, &mut costs, recent);
+        }
         if bt.is_finite() {
             candidates.push(t);
         }
@@ -161,6 +179,32 @@ pub fn segment(
             }
         })
         .collect()
+}
+
+/// Candidates the search keeps however good their cost: the latest ones (a boundary
+/// still gathering evidence).
+const RECENT_CANDIDATES: usize = 48;
+
+/// Older candidates the search keeps beyond [`RECENT_CANDIDATES`]: the best by cost.
+const BEST_OLD_CANDIDATES: usize = 48;
+
+/// Bounds the candidate set: PELT's pruning (a candidate goes only when it is more than
+/// one piece penalty worse than the best) never prunes inside a stretch where nothing
+/// changes — each of its candidates is then exactly one penalty worse — and the search
+/// grows quadratic in the stretch's length (a 20 k point straight line took 2.2 s, a
+/// million points did not finish). Of the older candidates only the
+/// [`BEST_OLD_CANDIDATES`] of lowest cost stay; the `recent` latest all stay, so that a
+/// boundary is kept while the evidence for it gathers. A boundary whose evidence takes
+/// longer than that to show is found a few cells off, which the position fit moves.
+fn keep_best_old(candidates: &mut Vec<usize>, costs: &mut Vec<f64>, recent: usize) {
+    let old = candidates.len() - recent;
+    let mut order: Vec<usize> = (0..old).collect();
+    order.select_nth_unstable_by(BEST_OLD_CANDIDATES, |&x, &y| costs[x].total_cmp(&costs[y]));
+    order.truncate(BEST_OLD_CANDIDATES);
+    order.sort_unstable();
+    order.extend(old..candidates.len());
+    *candidates = order.iter().map(|&j| candidates[j]).collect();
+    *costs = order.iter().map(|&j| costs[j]).collect();
 }
 
 /// Robust noise σ of a piecewise-linear series: MAD of its second differences

@@ -56,3 +56,53 @@ pub fn positions_on(n: usize, design_seed: u64) -> (Alignment, Vec<f64>, Vec<f64
     let no = s.iter().map(|p| p.pose.northing_m + noise.sample(&mut rng)).collect();
     (a, e, no)
 }
+
+/// Families of position series that are not a random road, for the time bound and for
+/// the result checks: `line` (a straight line, 1 m apart, no noise), `line-noisy` (the
+/// same with [`SIGMA_M`] noise), `zigzag` (legs of 20 m turning ±90° at sharp corners,
+/// 1 m apart), `out-and-back` (out along a straight line and back along it after a
+/// U-turn on the spot) and `road` ([`positions`]). `n` points each.
+#[allow(dead_code)] // (not every user of this module samples every family)
+pub fn family(name: &str, n: usize) -> Option<(Vec<f64>, Vec<f64>)> {
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(1);
+    let noise = Normal::new(0.0, SIGMA_M).expect("valid σ");
+    let (e0, n0) = (500_000.0, 5_400_000.0);
+    let pts: Vec<(f64, f64)> = match name {
+        "line" => (0..n).map(|i| (e0 + 0.6 * i as f64, n0 + 0.8 * i as f64)).collect(),
+        "line-noisy" => (0..n)
+            .map(|i| {
+                (e0 + 0.6 * i as f64 + noise.sample(&mut rng), n0 + 0.8 * i as f64 + noise.sample(&mut rng))
+            })
+            .collect(),
+        "zigzag" => {
+            // A staircase: east 20 m, north 20 m, east 20 m, …
+            let (mut e, mut no) = (e0, n0);
+            (0..n)
+                .map(|i| {
+                    let p = (e, no);
+                    if (i / 20) % 2 == 0 {
+                        e += 1.0;
+                    } else {
+                        no += 1.0;
+                    }
+                    p
+                })
+                .collect()
+        }
+        "out-and-back" => {
+            let half = n / 2;
+            (0..n)
+                .map(|i| {
+                    let s = if i < half { i as f64 } else { (2 * half - i) as f64 - 0.5 };
+                    (e0 + s, n0)
+                })
+                .collect()
+        }
+        "road" => {
+            let (_, e, no) = positions(n);
+            return Some((e, no));
+        }
+        _ => return None,
+    };
+    Some(pts.into_iter().unzip())
+}

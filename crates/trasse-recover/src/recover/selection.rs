@@ -2,10 +2,7 @@
 //! windows and confirmed by the global BIC, with cycle detection, and the
 //! re-segmentation of pieces left far above the noise.
 
-use super::{
-    ar1_inflation, bias_of, evidence, noise_model, signed_residuals, Observed, DR_TANGENT_KAPPA,
-    MAX_DESIGN_KAPPA,
-};
+use super::{ar1_inflation, bias_of, evidence, line_below_kappa, noise_model, signed_residuals, Observed};
 use crate::chain::{Chain, State};
 use crate::fit::{evaluate, fit, fit_unless_hopeless, retrack, tracker, FitOutcome, Points, Setup, Tracker};
 use crate::resegment::{misfits, split_piece, CellSegmentation};
@@ -43,7 +40,7 @@ impl SelectionContext<'_> {
             visited.push((signature(chain), chain.clone(), feet.to_vec(), out.clone()));
             let setup = self.setup(chain);
             let mut noise = noise_model(chain, &out.eval, self.pts, feet, self.idx, &setup);
-            noise.0.line_below_kappa = if self.dr_prior { DR_TANGENT_KAPPA } else { MAX_DESIGN_KAPPA };
+            noise.0.line_below_kappa = line_below_kappa(self.opts, self.dr_prior);
             let evidence =
                 evidence(chain, &out.eval, &setup, self.obs, feet, self.pts, bias_of(chain), noise.1);
             let bic =
