@@ -7,7 +7,9 @@
 //! from the design. Tracks of more than 60 k points are recovered in blocks
 //! ([`RecoverOptions::block_points`]), which is what keeps the time per point flat;
 //! pinned to one core (`taskset -c 0 cargo bench -p trasse-recover`) it runs on one.
-//! `examples/bench_once.rs` times a single run of any size (for profiling).
+//! `examples/bench_once.rs` times a single run of any size (for profiling). A last
+//! table times the position families of `common::family` (straight lines with and
+//! without noise, a zigzag, an out-and-back), `examples/family_once.rs` one of them.
 
 mod common;
 
@@ -55,6 +57,30 @@ fn scaling(sizes: &[usize]) {
     }
 }
 
+/// One timed run per family and size with default options (σ unknown): µs per point,
+/// and what came out — a time that grows with the absence of curvature, or with a track
+/// no road describes, shows here (an exact straight line was quadratic: 20 k points
+/// 2.2 s, 1 M did not finish; a 1 000 point zigzag of right angles took over a minute).
+fn families(sizes: &[usize]) {
+    println!("families (one run each, default options):");
+    for family in ["line", "line-noisy", "zigzag", "out-and-back"] {
+        for &n in sizes {
+            let (e, no) = common::family(family, n).expect("a family");
+            let t0 = std::time::Instant::now();
+            let rec = recover_points(&e, &no, None, None, &RecoverOptions::default());
+            let secs = t0.elapsed().as_secs_f64();
+            let what = match rec {
+                Ok(r) => format!("{} elements, rms {:.4} m", r.alignment.elements.len(), r.residual_rms_m),
+                Err(err) => format!("error: {}", err.to_string().chars().take(60).collect::<String>()),
+            };
+            println!(
+                "  {family:>12} {n:>9} points: {secs:8.3} s, {:6.2} µs/point, {what}",
+                1e6 * secs / n as f64
+            );
+        }
+    }
+}
+
 fn main() {
     // `cargo test --benches` runs this with `--test`: one quick pass.
     let quick = std::env::args().any(|a| a == "--test");
@@ -63,4 +89,5 @@ fn main() {
     c.final_summary();
     let sizes = if quick { vec![10_000] } else { vec![10_000, 100_000, 300_000, 1_000_000] };
     scaling(&sizes);
+    families(if quick { &[10_000] } else { &[10_000, 100_000, 1_000_000] });
 }

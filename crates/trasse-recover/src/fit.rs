@@ -694,10 +694,12 @@ pub fn fit_unless_hopeless(
     let mut radius = INITIAL_TRUST_M;
     let mut damping_rounds = 0;
     let mut trial_feet = feet.to_vec();
-    // The cost of residuals of 10 nm RMS: below it, differences are rounding
-    // (an exact straight line otherwise took 15–18 iterations at a cost of 1e-13).
-    let floor =
-        NUMERICAL_RMS_M * NUMERICAL_RMS_M * idx.iter().map(|&i| pts.inv_sigma[i].powi(2)).sum::<f64>();
+    // The cost of residuals of 10 nm RMS: gains below it are rounding. An exact
+    // straight line otherwise took 15–18 iterations at a cost of 1e-13, most of them
+    // steps refused at residuals that no data resolve (below a micrometre).
+    let weight: f64 = idx.iter().map(|&i| pts.inv_sigma[i].powi(2)).sum();
+    let floor = NUMERICAL_RMS_M * NUMERICAL_RMS_M * weight;
+    let resolved = RESOLVED_RMS_M * RESOLVED_RMS_M * weight;
     while iterations < max_iter {
         iterations += 1;
         let Some(step) = solve_step(&eval.stages, setup, mu) else {
@@ -757,7 +759,7 @@ pub fn fit_unless_hopeless(
             mu *= nu;
             nu *= 2.0;
             // A step refused at a cost that is rounding already: no damping helps.
-            if mu > 1e8 || eval.cost <= floor {
+            if mu > 1e8 || eval.cost <= resolved {
                 break;
             }
         }
@@ -774,8 +776,12 @@ pub fn fit_unless_hopeless(
     FitOutcome { eval, iterations }
 }
 
-/// Residual RMS below which a fit has converged, m (10 nm): rounding, not data.
+/// Residual RMS below which gains are rounding, not data, m (10 nm).
 const NUMERICAL_RMS_M: f64 = 1e-8;
+
+/// Residual RMS below which a refused step ends a fit, m: no survey resolves a
+/// micrometre, and more damping only costs evaluations.
+const RESOLVED_RMS_M: f64 = 1e-6;
 
 /// Whether the undamped Gauss–Newton step from `eval` would gain less than
 /// [`STOP_REMAINING`] of the cost.

@@ -268,8 +268,11 @@ pub(crate) fn run(input: &Input, opts: &RecoverOptions) -> Result<Recovery> {
     }
     let spacing = total / (c.e.len() - 1) as f64;
     check_turns(&obs, &c, spacing)?;
-    // Segmentation grid: about the smoother's kernel width, never finer than the data.
-    let step = (0.75 * obs.bandwidth_m).clamp(spacing, 10f64.max(spacing));
+    // Segmentation grid: about the smoother's kernel width, never finer than the data
+    // nor than a quarter of the shortest element (exact or dense data smooth little,
+    // and 1 m cells made the segmentation of an exact 1 M point line most of its 19 s).
+    let finest = spacing.max(0.25 * opts.min_element_m);
+    let step = (0.75 * obs.bandwidth_m).clamp(finest, 10f64.max(finest));
     let kappa_cells = bin(&obs.stations, &obs.curve.curvature_per_m, step);
     let sigma_k = noise_sigma(&kappa_cells).max(1e-7);
     // Cells closer than ~2 kernel widths share their noise.

@@ -27,47 +27,41 @@ pub struct Segment {
     pub k_end: f64,
 }
 
-/// Prefix sums of a uniformly sampled series (index as abscissa).
+/// Prefix sums of a uniformly sampled series (index as abscissa): weight, `x`, `x²`,
+/// `y`, `xy`, `y²`, one record per index so that a candidate's sums share a cache line
+/// (the search reads them for old, scattered candidates).
 struct Prefix {
-    n: Vec<f64>,
-    x: Vec<f64>,
-    xx: Vec<f64>,
-    y: Vec<f64>,
-    xy: Vec<f64>,
-    yy: Vec<f64>,
+    sums: Vec<[f64; 6]>,
 }
 
 impl Prefix {
     fn new(y: &[f64], w: &[f64]) -> Self {
-        let len = y.len() + 1;
-        let mut p = Prefix {
-            n: vec![0.0; len],
-            x: vec![0.0; len],
-            xx: vec![0.0; len],
-            y: vec![0.0; len],
-            xy: vec![0.0; len],
-            yy: vec![0.0; len],
-        };
+        let mut sums = Vec::with_capacity(y.len() + 1);
+        let mut acc = [0.0; 6];
+        sums.push(acc);
         for (i, (&v, &wi)) in y.iter().zip(w).enumerate() {
             let x = i as f64;
-            p.n[i + 1] = p.n[i] + wi;
-            p.x[i + 1] = p.x[i] + wi * x;
-            p.xx[i + 1] = p.xx[i] + wi * x * x;
-            p.y[i + 1] = p.y[i] + wi * v;
-            p.xy[i + 1] = p.xy[i] + wi * x * v;
-            p.yy[i + 1] = p.yy[i] + wi * v * v;
+            acc[0] += wi;
+            acc[1] += wi * x;
+            acc[2] += wi * x * x;
+            acc[3] += wi * v;
+            acc[4] += wi * x * v;
+            acc[5] += wi * v * v;
+            sums.push(acc);
         }
-        p
+        Prefix { sums }
     }
 
     /// Residual sums of squares of the three kinds on `[a, b)`, and the fits.
+    #[inline]
     fn fits(&self, a: usize, b: usize) -> [(f64, f64, f64); 3] {
-        let n = self.n[b] - self.n[a];
-        let sx = self.x[b] - self.x[a];
-        let sxx = self.xx[b] - self.xx[a];
-        let sy = self.y[b] - self.y[a];
-        let sxy = self.xy[b] - self.xy[a];
-        let syy = self.yy[b] - self.yy[a];
+        let (pa, pb) = (&self.sums[a], &self.sums[b]);
+        let n = pb[0] - pa[0];
+        let sx = pb[1] - pa[1];
+        let sxx = pb[2] - pa[2];
+        let sy = pb[3] - pa[3];
+        let sxy = pb[4] - pa[4];
+        let syy = pb[5] - pa[5];
         let mean = sy / n;
         let rss_line = syy;
         let rss_arc = (syy - sy * mean).max(0.0);
