@@ -115,4 +115,25 @@ fn what_georef_writes_of_a_100_hz_drive_reads_back_into_recover() {
     // The 60 s drive covers about 1 km of road.
     let back = trasse_export_landxml::read_file(dir.path().join("a/t.xml")).unwrap();
     assert!((back[0].length_m() - 1010.0).abs() < 20.0, "{}", back[0].length_m());
+    // It is one straight kilometre: once a line, an arc of R 85 777 m (σ 8 745 m) and a
+    // clothoid through an inflection (radii beyond 25 km are tangents now).
+    let kinds: Vec<_> = back[0].elements.iter().map(|e| e.kind).collect();
+    assert_eq!(kinds, [trasse_core::ElementKind::Line], "{:?}", back[0].elements);
+}
+
+#[test]
+fn the_bundled_example_converts_to_its_five_design_elements() {
+    // Its last straight was once a line and a 207.6 m clothoid from R 55 772 m to ∞
+    // ("1 extra"), the arc's exit clothoid ending at R 55 772 m instead of ∞.
+    let dir = tempfile::tempdir().unwrap();
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/drives/short");
+    let out = dir.path().join("o");
+    let conv = trasse(&["convert", root.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    assert!(conv.status.success(), "{}", String::from_utf8_lossy(&conv.stderr));
+    let truth = root.join("truth.json");
+    let xml = out.join("sim-short-seed1.xml");
+    let cmp = trasse(&["compare", truth.to_str().unwrap(), xml.to_str().unwrap()]);
+    let text = String::from_utf8_lossy(&cmp.stdout);
+    assert!(cmp.status.success(), "{}", String::from_utf8_lossy(&cmp.stderr));
+    assert!(text.contains("(5 elements, 1500.0") && text.contains("0 missing, 0 extra"), "{text}");
 }
