@@ -89,6 +89,11 @@ fn out_of_range_smoothing_and_a_track_that_reverses_exit_2_without_outputs() {
     assert_eq!(out.status.code(), Some(2), "{stderr}");
     assert!(stderr.contains("smoothing σ") && stderr.contains("outside"), "{stderr}");
     assert!(!out_dir.exists(), "nothing written");
+    let out = trasse(&["recover", t, "--out", o, "--max-curve-radius", "1e308"]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    assert!(stderr.contains("max_curve_radius_m") && stderr.contains("outside"), "{stderr}");
+    assert!(!out_dir.exists(), "nothing written");
     // Out and back: once exit 0 and "1 elements over 0.1 m".
     let out = trasse(&["recover", t, "--out", o]);
     let stderr = String::from_utf8_lossy(&out.stderr);

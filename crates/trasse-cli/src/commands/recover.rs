@@ -32,6 +32,10 @@ pub struct Args {
     /// Gyro heading-bias estimation: `auto` (dead-reckoned trajectories), `on`, `off`
     #[arg(long, default_value = "auto")]
     pub heading_bias: String,
+    /// Largest radius recovered as a curve, m: flatter arcs and clothoids are tangents
+    /// (500 m to 10 000 km)
+    #[arg(long, default_value_t = 25_000.0)]
+    pub max_curve_radius: f64,
 }
 
 /// Parses `--smoothing`.
@@ -83,6 +87,7 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
         smoothing,
         heading_bias,
         design_speed_kmh: args.design_speed,
+        max_curve_radius_m: args.max_curve_radius,
         ..RecoverOptions::default()
     };
     let rec = recover(&traj, &options)
