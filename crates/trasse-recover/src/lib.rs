@@ -12,16 +12,20 @@
 //! 2. **Splines** ([`spline`]): not-a-knot interpolation (table 4.3, eq. 4.45–4.50) or
 //!    the Reinsch smoothing spline with λ from the measurement σ or from generalised
 //!    cross-validation; both O(n) by banded solves ([`banded`]).
-//! 3. **Curvature and heading** ([`curvature`], eq. 4.61).
+//! 3. **Curvature and heading** ([`curvature`], eq. 4.61). A track that turns more
+//!    sharply than any vehicle (a radius below 4 m over a few metres: it reverses on
+//!    itself, or turns corners on the spot) is refused here, naming the point.
 //! 4. **Segmentation** ([`segment`]): the curvature diagram split into line / arc /
-//!    clothoid pieces by exact penalised least squares (BIC, PELT dynamic programming).
+//!    clothoid pieces by penalised least squares (BIC, PELT dynamic programming with a
+//!    bounded candidate set, so that time stays linear where nothing changes).
 //! 5. **Least squares on the positions** ([`chain`], [`fit`]): all element parameters
 //!    together (start pose, lengths, arc and junction curvatures; G1 everywhere, G2
 //!    where clothoids join), orthogonal distances, Levenberg–Marquardt with each step
 //!    solved exactly in O(n) by a Riccati recursion, σ of every parameter.
 //! 6. **Model selection on the positions** ([`select`]): clothoids that collapse
 //!    become curvature jumps, arcs that are not curved become tangents, neighbours
-//!    merge, transitions appear at jumps — each by ΔBIC of a local refit.
+//!    merge, transitions appear at jumps — each by ΔBIC of a local refit; radii beyond
+//!    [`RecoverOptions::max_curve_radius_m`] are tangents.
 //!    Pieces left far above the noise are cut by a finer segmentation of their
 //!    stretch ([`resegment`]). On dead-reckoned tracks, whose position errors are random walks, splits that
 //!    the curvature domain cannot tell from noise are undone ([`simplify`]).
@@ -31,7 +35,9 @@
 //! 7. **Vertical profile** ([`profile`]) and **design checks** ([`design`], RAS-L
 //!    table `schemas/design-speed-ras-l.toml`).
 //!
-//! Entry points: [`recover`] for a [`Trajectory`], [`recover_points`] for plain series.
+//! Entry points: [`recover`] for a [`Trajectory`], [`recover_points`] for plain series;
+//! both check the options first ([`RecoverOptions::validate`]) and refuse an alignment
+//! that misses its trajectory ([`MAX_RESIDUAL_RMS_M`]) or differs from its length.
 //! The result is the core [`Alignment`] model (with [`trasse_core::alignment::ElementQuality`] σ's
 //! and residual RMS per element) plus the observed and fitted curvature series.
 

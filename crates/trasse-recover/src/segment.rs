@@ -1,11 +1,12 @@
 //! Segmentation of the observed curvature diagram κ(s) into pieces of the three
 //! design kinds (thesis table 2.3): tangent `κ = 0`, arc `κ = const`, clothoid `κ`
-//! linear in `s` — by exact penalised least squares over all segmentations (dynamic
+//! linear in `s` — by penalised least squares over all segmentations (dynamic
 //! programming with PELT pruning, Killick, Fearnhead & Eckley 2012), with the Bayesian
 //! information criterion as penalty: a piece costs `RSS/σ² + (p + 1)·ln n` for its `p`
 //! curvature parameters and its breakpoint. Each candidate segment's best kind comes in
 //! O(1) from prefix sums, and the candidate set is bounded (PELT alone never prunes
-//! where nothing changes, see [`keep_best_old`]), so the search is linear.
+//! where nothing changes: the latest and the best older candidates stay), so the
+//! search is linear.
 //!
 //! The pieces are independent here (a clothoid need not meet its neighbours); the
 //! position fit afterwards joins them into a G1/G2 chain and revises kinds.
