@@ -70,6 +70,39 @@ fn a_trajectory_that_jumps_faster_than_a_vehicle_is_refused() {
 }
 
 #[test]
+fn out_of_range_smoothing_and_a_track_that_reverses_exit_2_without_outputs() {
+    let dir = tempfile::tempdir().unwrap();
+    // 10 m/s east for 60 s at 10 Hz, then back west along the same line.
+    let mut csv = String::from(trasse_core::trajectory::CSV_HEADER);
+    csv.push('\n');
+    for i in 0..1200 {
+        let east = if i < 600 { i as f64 } else { 1199.5 - i as f64 };
+        csv.push_str(&format!("{:.3},{east:.4},0.0,,,,,,fused\n", 1000.0 + 0.1 * i as f64));
+    }
+    let t = dir.path().join("t.csv");
+    std::fs::write(&t, csv).unwrap();
+    let out_dir = dir.path().join("a");
+    let (t, o) = (t.to_str().unwrap(), out_dir.to_str().unwrap());
+    // `--smoothing 1e308` once panicked (index out of bounds, exit 101).
+    let out = trasse(&["recover", t, "--out", o, "--smoothing", "1e308"]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    assert!(stderr.contains("smoothing σ") && stderr.contains("outside"), "{stderr}");
+    assert!(!out_dir.exists(), "nothing written");
+    let out = trasse(&["recover", t, "--out", o, "--max-curve-radius", "1e308"]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    assert!(stderr.contains("max_curve_radius_m") && stderr.contains("outside"), "{stderr}");
+    assert!(!out_dir.exists(), "nothing written");
+    // Out and back: once exit 0 and "1 elements over 0.1 m".
+    let out = trasse(&["recover", t, "--out", o]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    assert!(stderr.contains("reverses on itself"), "{stderr}");
+    assert!(!out_dir.exists(), "nothing written");
+}
+
+#[test]
 fn what_georef_writes_of_a_100_hz_drive_reads_back_into_recover() {
     let Some(seg) = common::comma2k19_segment() else { return };
     let dir = tempfile::tempdir().unwrap();
@@ -87,4 +120,25 @@ fn what_georef_writes_of_a_100_hz_drive_reads_back_into_recover() {
     // The 60 s drive covers about 1 km of road.
     let back = trasse_export_landxml::read_file(dir.path().join("a/t.xml")).unwrap();
     assert!((back[0].length_m() - 1010.0).abs() < 20.0, "{}", back[0].length_m());
+    // It is one straight kilometre: once a line, an arc of R 85 777 m (σ 8 745 m) and a
+    // clothoid through an inflection (radii beyond 25 km are tangents now).
+    let kinds: Vec<_> = back[0].elements.iter().map(|e| e.kind).collect();
+    assert_eq!(kinds, [trasse_core::ElementKind::Line], "{:?}", back[0].elements);
+}
+
+#[test]
+fn the_bundled_example_converts_to_its_five_design_elements() {
+    // Its last straight was once a line and a 207.6 m clothoid from R 55 772 m to ∞
+    // ("1 extra"), the arc's exit clothoid ending at R 55 772 m instead of ∞.
+    let dir = tempfile::tempdir().unwrap();
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/drives/short");
+    let out = dir.path().join("o");
+    let conv = trasse(&["convert", root.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    assert!(conv.status.success(), "{}", String::from_utf8_lossy(&conv.stderr));
+    let truth = root.join("truth.json");
+    let xml = out.join("sim-short-seed1.xml");
+    let cmp = trasse(&["compare", truth.to_str().unwrap(), xml.to_str().unwrap()]);
+    let text = String::from_utf8_lossy(&cmp.stdout);
+    assert!(cmp.status.success(), "{}", String::from_utf8_lossy(&cmp.stderr));
+    assert!(text.contains("(5 elements, 1500.0") && text.contains("0 missing, 0 extra"), "{text}");
 }

@@ -694,6 +694,12 @@ pub fn fit_unless_hopeless(
     let mut radius = INITIAL_TRUST_M;
     let mut damping_rounds = 0;
     let mut trial_feet = feet.to_vec();
+    // The cost of residuals of 10 nm RMS: gains below it are rounding. An exact
+    // straight line otherwise took 15–18 iterations at a cost of 1e-13, most of them
+    // steps refused at residuals that no data resolve (below a micrometre).
+    let weight: f64 = idx.iter().map(|&i| pts.inv_sigma[i].powi(2)).sum();
+    let floor = NUMERICAL_RMS_M * NUMERICAL_RMS_M * weight;
+    let resolved = RESOLVED_RMS_M * RESOLVED_RMS_M * weight;
     while iterations < max_iter {
         iterations += 1;
         let Some(step) = solve_step(&eval.stages, setup, mu) else {
@@ -740,7 +746,7 @@ pub fn fit_unless_hopeless(
             mu *= (1.0 / 3.0f64).max(1.0 - (2.0 * rho.clamp(0.0, 1.0) - 1.0).powi(3));
             mu = mu.max(1e-12);
             nu = 2.0;
-            if gain <= STOP_GAIN * eval.cost + 1e-14 || predicted <= 1e-9 * eval.cost {
+            if gain <= STOP_GAIN * eval.cost + floor || predicted <= 1e-9 * eval.cost {
                 break;
             }
             if converged(&eval, setup) {
@@ -752,7 +758,8 @@ pub fn fit_unless_hopeless(
         } else {
             mu *= nu;
             nu *= 2.0;
-            if mu > 1e8 {
+            // A step refused at a cost that is rounding already: no damping helps.
+            if mu > 1e8 || eval.cost <= resolved {
                 break;
             }
         }
@@ -768,6 +775,13 @@ pub fn fit_unless_hopeless(
     }
     FitOutcome { eval, iterations }
 }
+
+/// Residual RMS below which gains are rounding, not data, m (10 nm).
+const NUMERICAL_RMS_M: f64 = 1e-8;
+
+/// Residual RMS below which a refused step ends a fit, m: no survey resolves a
+/// micrometre, and more damping only costs evaluations.
+const RESOLVED_RMS_M: f64 = 1e-6;
 
 /// Whether the undamped Gauss–Newton step from `eval` would gain less than
 /// [`STOP_REMAINING`] of the cost.

@@ -1,10 +1,12 @@
 //! Segmentation of the observed curvature diagram κ(s) into pieces of the three
 //! design kinds (thesis table 2.3): tangent `κ = 0`, arc `κ = const`, clothoid `κ`
-//! linear in `s` — by exact penalised least squares over all segmentations (dynamic
+//! linear in `s` — by penalised least squares over all segmentations (dynamic
 //! programming with PELT pruning, Killick, Fearnhead & Eckley 2012), with the Bayesian
 //! information criterion as penalty: a piece costs `RSS/σ² + (p + 1)·ln n` for its `p`
 //! curvature parameters and its breakpoint. Each candidate segment's best kind comes in
-//! O(1) from prefix sums, so the search is linear in practice.
+//! O(1) from prefix sums, and the candidate set is bounded (PELT alone never prunes
+//! where nothing changes: the latest and the best older candidates stay), so the
+//! search is linear.
 //!
 //! The pieces are independent here (a clothoid need not meet its neighbours); the
 //! position fit afterwards joins them into a G1/G2 chain and revises kinds.
@@ -26,47 +28,41 @@ pub struct Segment {
     pub k_end: f64,
 }
 
-/// Prefix sums of a uniformly sampled series (index as abscissa).
+/// Prefix sums of a uniformly sampled series (index as abscissa): weight, `x`, `x²`,
+/// `y`, `xy`, `y²`, one record per index so that a candidate's sums share a cache line
+/// (the search reads them for old, scattered candidates).
 struct Prefix {
-    n: Vec<f64>,
-    x: Vec<f64>,
-    xx: Vec<f64>,
-    y: Vec<f64>,
-    xy: Vec<f64>,
-    yy: Vec<f64>,
+    sums: Vec<[f64; 6]>,
 }
 
 impl Prefix {
     fn new(y: &[f64], w: &[f64]) -> Self {
-        let len = y.len() + 1;
-        let mut p = Prefix {
-            n: vec![0.0; len],
-            x: vec![0.0; len],
-            xx: vec![0.0; len],
-            y: vec![0.0; len],
-            xy: vec![0.0; len],
-            yy: vec![0.0; len],
-        };
+        let mut sums = Vec::with_capacity(y.len() + 1);
+        let mut acc = [0.0; 6];
+        sums.push(acc);
         for (i, (&v, &wi)) in y.iter().zip(w).enumerate() {
             let x = i as f64;
-            p.n[i + 1] = p.n[i] + wi;
-            p.x[i + 1] = p.x[i] + wi * x;
-            p.xx[i + 1] = p.xx[i] + wi * x * x;
-            p.y[i + 1] = p.y[i] + wi * v;
-            p.xy[i + 1] = p.xy[i] + wi * x * v;
-            p.yy[i + 1] = p.yy[i] + wi * v * v;
+            acc[0] += wi;
+            acc[1] += wi * x;
+            acc[2] += wi * x * x;
+            acc[3] += wi * v;
+            acc[4] += wi * x * v;
+            acc[5] += wi * v * v;
+            sums.push(acc);
         }
-        p
+        Prefix { sums }
     }
 
     /// Residual sums of squares of the three kinds on `[a, b)`, and the fits.
+    #[inline]
     fn fits(&self, a: usize, b: usize) -> [(f64, f64, f64); 3] {
-        let n = self.n[b] - self.n[a];
-        let sx = self.x[b] - self.x[a];
-        let sxx = self.xx[b] - self.xx[a];
-        let sy = self.y[b] - self.y[a];
-        let sxy = self.xy[b] - self.xy[a];
-        let syy = self.yy[b] - self.yy[a];
+        let (pa, pb) = (&self.sums[a], &self.sums[b]);
+        let n = pb[0] - pa[0];
+        let sx = pb[1] - pa[1];
+        let sxx = pb[2] - pa[2];
+        let sy = pb[3] - pa[3];
+        let sxy = pb[4] - pa[4];
+        let syy = pb[5] - pa[5];
         let mean = sy / n;
         let rss_line = syy;
         let rss_arc = (syy - sy * mean).max(0.0);
@@ -111,7 +107,10 @@ pub fn segment(
     let mut from = vec![0usize; n + 1];
     best[0] = 0.0;
     let mut candidates: Vec<usize> = vec![0];
+    // Each candidate's `best[a] + cost(a, t)` at the current `t`.
+    let mut costs: Vec<f64> = Vec::new();
     let prune_slack = kind_pen[2];
+    let recent = RECENT_CANDIDATES.max(2 * min_cells);
     for t in min_cells..=n {
         if t < n && n - t < min_cells {
             // No cut here: the last piece would be too short.
@@ -119,19 +118,33 @@ pub fn segment(
         }
         let mut bt = f64::INFINITY;
         let mut arg = 0;
+        costs.clear();
         for &a in &candidates {
-            if t - a < min_cells {
-                continue;
-            }
-            let c = best[a] + seg_cost(a, t).0;
-            if c < bt {
+            // Too recent to end a piece at `t`: kept, not compared.
+            let c = if t - a < min_cells { f64::NEG_INFINITY } else { best[a] + seg_cost(a, t).0 };
+            costs.push(c);
+            if c > f64::NEG_INFINITY && c < bt {
                 bt = c;
                 arg = a;
             }
         }
         best[t] = bt;
         from[t] = arg;
-        candidates.retain(|&a| t - a < min_cells || best[a] + seg_cost(a, t).0 <= bt + prune_slack);
+        // PELT: a candidate that cannot win however the data continue goes (a piece's
+        // cost is superadditive up to one piece penalty, at most `prune_slack`).
+        let mut j = 0;
+        candidates.retain(|_| {
+            j += 1;
+            costs[j - 1] <= bt + prune_slack
+        });
+        let mut j = 0;
+        costs.retain(|&c| {
+            j += 1;
+            c <= bt + prune_slack
+        });
+        if candidates.len() > recent + 2 * BEST_OLD_CANDIDATES {
+            keep_best_old(&mut candidates, &mut costs, recent);
+        }
         if bt.is_finite() {
             candidates.push(t);
         }
@@ -161,6 +174,32 @@ pub fn segment(
             }
         })
         .collect()
+}
+
+/// Candidates the search keeps however good their cost: the latest ones (a boundary
+/// still gathering evidence).
+const RECENT_CANDIDATES: usize = 48;
+
+/// Older candidates the search keeps beyond [`RECENT_CANDIDATES`]: the best by cost.
+const BEST_OLD_CANDIDATES: usize = 48;
+
+/// Bounds the candidate set: PELT's pruning (a candidate goes only when it is more than
+/// one piece penalty worse than the best) never prunes inside a stretch where nothing
+/// changes — each of its candidates is then exactly one penalty worse — and the search
+/// grows quadratic in the stretch's length (a 20 k point straight line took 2.2 s, a
+/// million points did not finish). Of the older candidates only the
+/// [`BEST_OLD_CANDIDATES`] of lowest cost stay; the `recent` latest all stay, so that a
+/// boundary is kept while the evidence for it gathers. A boundary whose evidence takes
+/// longer than that to show is found a few cells off, which the position fit moves.
+fn keep_best_old(candidates: &mut Vec<usize>, costs: &mut Vec<f64>, recent: usize) {
+    let old = candidates.len() - recent;
+    let mut order: Vec<usize> = (0..old).collect();
+    order.select_nth_unstable_by(BEST_OLD_CANDIDATES, |&x, &y| costs[x].total_cmp(&costs[y]));
+    order.truncate(BEST_OLD_CANDIDATES);
+    order.sort_unstable();
+    order.extend(old..candidates.len());
+    *candidates = order.iter().map(|&j| candidates[j]).collect();
+    *costs = order.iter().map(|&j| costs[j]).collect();
 }
 
 /// Robust noise σ of a piecewise-linear series: MAD of its second differences
