@@ -33,18 +33,9 @@ fn comma2k19_outputs_name_their_datum_and_reference() {
     assert!(heading["detail"].as_str().unwrap().contains("direction of travel"));
     let v = heading["value"].as_f64().unwrap();
     assert!(v < 0.3, "heading difference {v}° RMS");
-    // The inflecting clothoid (starts as a left curve, ends right) is not called a right
-    // turn: the report says left → right, the GeoPackage rot ccw-cw, LandXML two spirals.
-    let report = std::fs::read_to_string(dir.path().join(format!("{id}.report.html"))).unwrap();
-    assert!(report.contains("left → right"), "report");
-    let db = rusqlite::Connection::open(dir.path().join(format!("{id}.gpkg"))).unwrap();
-    let rot: String = db
-        .query_row(
-            "SELECT rot FROM alignment_elements WHERE kind = 'clothoid' AND k_start * k_end < 0",
-            [],
-            |r| r.get(0),
-        )
-        .unwrap();
-    assert_eq!(rot, "ccw-cw");
-    assert_eq!(xml.matches("<Spiral").count(), 2, "split at zero curvature");
+    // The drive is one straight kilometre (once a line, an R 85 777 m arc and a clothoid
+    // through an inflection): one tangent, so no curve and no turn in any output. How an
+    // inflecting clothoid is labelled is tested in the GeoPackage and report crates.
+    assert_eq!(xml.matches("<Line").count(), 1, "one tangent");
+    assert_eq!(xml.matches("<Spiral").count() + xml.matches("<Curve").count(), 0);
 }

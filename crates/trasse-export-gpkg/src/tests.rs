@@ -430,6 +430,35 @@ fn an_existing_non_geopackage_is_not_touched() {
 }
 
 #[test]
+fn a_clothoid_through_zero_curvature_turns_both_ways() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("s.gpkg");
+    let spiral =
+        |k0, k1| ElementSpec::Clothoid { length_m: 60.0, curvature_start_per_m: k0, curvature_end_per_m: k1 };
+    let a = [Alignment::from_chain(
+        "s",
+        Pose::new(0.0, 0.0, 1.0),
+        0.0,
+        &[spiral(0.004, -0.002), spiral(-0.002, 0.003), spiral(0.0, 0.002), spiral(0.002, 0.004)],
+    )
+    .unwrap()];
+    let input = ExportInput {
+        drive_id: "s",
+        alignments: &a,
+        trajectory: None,
+        curvature: &[],
+        crs: None,
+        drive: None,
+    };
+    write_gpkg(&input, &path).unwrap();
+    let c = Connection::open(&path).unwrap();
+    let mut q = c.prepare("SELECT rot FROM alignment_elements ORDER BY seq").unwrap();
+    let rot: Vec<String> = q.query_map([], |r| r.get(0)).unwrap().map(|r| r.unwrap()).collect();
+    // Left into right, right into left; one that only touches κ = 0 turns one way.
+    assert_eq!(rot, ["ccw-cw", "cw-ccw", "ccw", "ccw"]);
+}
+
+#[test]
 fn local_frame_uses_undefined_cartesian_srs() {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("local.gpkg");

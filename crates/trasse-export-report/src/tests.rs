@@ -173,6 +173,34 @@ fn bare_alignment_without_trajectory_or_profile_renders_notes() {
 }
 
 #[test]
+fn a_clothoid_through_zero_curvature_turns_left_then_right() {
+    let spiral =
+        |k0, k1| ElementSpec::Clothoid { length_m: 60.0, curvature_start_per_m: k0, curvature_end_per_m: k1 };
+    let a = Alignment::from_chain(
+        "s",
+        Pose::new(0.0, 0.0, 1.0),
+        0.0,
+        &[spiral(0.004, -0.002), spiral(-0.002, 0.003), spiral(-0.001, -0.003)],
+    )
+    .unwrap();
+    let input = ExportInput {
+        drive_id: "s",
+        alignments: std::slice::from_ref(&a),
+        trajectory: None,
+        curvature: &[],
+        crs: None,
+        drive: None,
+    };
+    let page = render(&input).unwrap();
+    let table = rows(&page, "element");
+    let turns: Vec<&str> = table
+        .iter()
+        .filter_map(|r| r.iter().find(|c| c.contains('→') || *c == "right").map(|c| c.as_str()))
+        .collect();
+    assert_eq!(turns, ["left → right", "right → left", "right"], "{table:?}");
+}
+
+#[test]
 fn export_is_atomic_and_replaces_an_earlier_report() {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("sample.report.html");
