@@ -154,6 +154,11 @@ fn dump(path: &std::path::Path) -> Vec<String> {
     out
 }
 
+/// The exporters' view of alignments alone: no trajectory, curvature, CRS or drive metadata.
+fn bare_input<'a>(drive_id: &'a str, alignments: &'a [Alignment]) -> ExportInput<'a> {
+    ExportInput { drive_id, alignments, trajectory: None, curvature: &[], crs: None, drive: None }
+}
+
 #[test]
 fn layers_geometry_types_srs_and_counts_match_the_model() {
     let dir = tempfile::tempdir().unwrap();
@@ -442,14 +447,7 @@ fn a_clothoid_through_zero_curvature_turns_both_ways() {
         &[spiral(0.004, -0.002), spiral(-0.002, 0.003), spiral(0.0, 0.002), spiral(0.002, 0.004)],
     )
     .unwrap()];
-    let input = ExportInput {
-        drive_id: "s",
-        alignments: &a,
-        trajectory: None,
-        curvature: &[],
-        crs: None,
-        drive: None,
-    };
+    let input = bare_input("s", &a);
     write_gpkg(&input, &path).unwrap();
     let c = Connection::open(&path).unwrap();
     let mut q = c.prepare("SELECT rot FROM alignment_elements ORDER BY seq").unwrap();
@@ -465,14 +463,7 @@ fn local_frame_uses_undefined_cartesian_srs() {
     let a =
         [Alignment::from_chain("l", Pose::new(0.0, 0.0, 1.0), 0.0, &[ElementSpec::Line { length_m: 50.0 }])
             .unwrap()];
-    let input = ExportInput {
-        drive_id: "l",
-        alignments: &a,
-        trajectory: None,
-        curvature: &[],
-        crs: None,
-        drive: None,
-    };
+    let input = bare_input("l", &a);
     write_gpkg(&input, &path).unwrap();
     let c = Connection::open(&path).unwrap();
     assert_eq!(

@@ -81,6 +81,11 @@ fn rows(page: &str, row_class: &str) -> Vec<Vec<String>> {
     out
 }
 
+/// The exporters' view of alignments alone: no trajectory, curvature, CRS or drive metadata.
+fn bare_input<'a>(drive_id: &'a str, alignments: &'a [Alignment]) -> ExportInput<'a> {
+    ExportInput { drive_id, alignments, trajectory: None, curvature: &[], crs: None, drive: None }
+}
+
 #[test]
 fn sample_report_is_well_formed_with_one_svg_per_plot() {
     let d = sample_drive();
@@ -149,14 +154,7 @@ fn bare_alignment_without_trajectory_or_profile_renders_notes() {
         &[ElementSpec::Line { length_m: 80.0 }, ElementSpec::Arc { length_m: 40.0, curvature_per_m: -0.01 }],
     )
     .unwrap();
-    let input = ExportInput {
-        drive_id: "d&1",
-        alignments: std::slice::from_ref(&a),
-        trajectory: None,
-        curvature: &[],
-        crs: None,
-        drive: None,
-    };
+    let input = bare_input("d&1", std::slice::from_ref(&a));
     let page = render(&input).unwrap();
     let elements = parse(&page);
     assert_eq!(elements.iter().filter(|e| e.0 == "svg").count(), 4);
@@ -183,14 +181,7 @@ fn a_clothoid_through_zero_curvature_turns_left_then_right() {
         &[spiral(0.004, -0.002), spiral(-0.002, 0.003), spiral(-0.001, -0.003)],
     )
     .unwrap();
-    let input = ExportInput {
-        drive_id: "s",
-        alignments: std::slice::from_ref(&a),
-        trajectory: None,
-        curvature: &[],
-        crs: None,
-        drive: None,
-    };
+    let input = bare_input("s", std::slice::from_ref(&a));
     let page = render(&input).unwrap();
     let table = rows(&page, "element");
     let turns: Vec<&str> = table
