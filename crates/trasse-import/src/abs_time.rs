@@ -8,6 +8,10 @@ use trasse_core::error::Result;
 use trasse_core::registry::{ImportOptions, ImportReport, Imported, Importer};
 use trasse_core::stream::AbsTimeRecord;
 
+/// Largest |time error| a `TIME*.RAW` record may state, s: a day. The logger's
+/// estimates are milliseconds; anything near a day is a broken record.
+const MAX_TIME_ERROR_S: f64 = 86_400.0;
+
 /// Parses a `TIME*.RAW` file held in memory (`path` names it in errors).
 pub fn parse_abs_time(
     data: &[u8],
@@ -41,15 +45,28 @@ fn parse_line(line: &[u8]) -> std::result::Result<AbsTimeRecord, Bad> {
     if !(0.0..24.0).contains(&h) || !(0.0..60.0).contains(&m) || !(0.0..61.0).contains(&s) {
         return Err(Bad::new("UTC time h m s within 0–23, 0–59, 0–60 (columns 7–9)", Some(line)));
     }
+    // The offset is a GPS time less a PC time, so it lies within their ranges' sum.
+    let gps_minus_pc_s = f64_field(f[9], "GPS − PC time in seconds (column 10)")?;
+    if gps_minus_pc_s.abs() > crate::text::MAX_PC_TIME_S + crate::text::MAX_GPS_TIME_S {
+        return Err(Bad::new("GPS − PC time within ±(1e10 + 1209600) s (column 10)", Some(f[9])));
+    }
+    let error = |tok: &[u8], what: &'static str| {
+        let v = f64_field(tok, what)?;
+        if v.abs() <= MAX_TIME_ERROR_S {
+            Ok(v)
+        } else {
+            Err(Bad::new(what, Some(tok)))
+        }
+    };
     Ok(AbsTimeRecord {
         pc_time_s,
         counters,
         weekday: weekday as u8,
         gps_time_s,
         utc_hms: [h, m, s],
-        gps_minus_pc_s: f64_field(f[9], "GPS − PC time in seconds (column 10)")?,
-        gps_time_error_s: f64_field(f[10], "GPS time error in seconds (column 11)")?,
-        pc_time_error_s: f64_field(f[11], "PC time error in seconds (column 12)")?,
+        gps_minus_pc_s,
+        gps_time_error_s: error(f[10], "GPS time error within ±86400 s (column 11)")?,
+        pc_time_error_s: error(f[11], "PC time error within ±86400 s (column 12)")?,
     })
 }
 
@@ -86,6 +103,17 @@ mod tests {
         assert_eq!(r[0].counters, [100, 200, 300]);
         assert_eq!((r[0].weekday, r[0].gps_time_s, r[0].utc_hms), (3, 315983.0, [15.0, 46.0, 5.0]));
         assert_eq!(r[0].gps_minus_pc_s, 315970.5);
+    }
+
+    #[test]
+    fn offsets_and_errors_beyond_their_ranges_are_errors() {
+        let o = ImportOptions::default();
+        let p = Path::new("TIME1.RAW");
+        let e = parse_abs_time(b"1 1 1 1 3 5 1 1 1 1e308 0 0\n", p, &o).unwrap_err().to_string();
+        assert!(e.contains("GPS − PC time within") && e.contains("TIME1.RAW:1"), "{e}");
+        let e = parse_abs_time(b"1 1 1 1 3 5 1 1 1 4 0 -1e9\n", p, &o).unwrap_err().to_string();
+        assert!(e.contains("PC time error within ±86400 s (column 12)"), "{e}");
+        assert!(parse_abs_time(b"1 1 1 1 3 5 1 1 1 4 0.001 -0.002\n", p, &o).is_ok());
     }
 
     #[test]

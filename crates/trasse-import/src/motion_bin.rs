@@ -70,6 +70,12 @@ fn parse_records(
             stats.bad_lines += 1;
             continue;
         }
+        if t.abs() > crate::text::MAX_PC_TIME_S {
+            let expected = format!("a PC time within ±{} s", crate::text::MAX_PC_TIME_S);
+            bad_record(path, at, expected, format!("t {t}"), options.lenient, stats)?;
+            stats.bad_lines += 1;
+            continue;
+        }
         if !time_order(*prev, t, path, at, options.lenient, stats)? {
             continue;
         }
@@ -165,6 +171,16 @@ mod tests {
             "MOTION1.BIN (byte 72): expected a whole 36-byte record (file size 77 is not a multiple of 36), \
              found 5 trailing bytes"
         );
+        let (r, s) = parse_motion_bin(&data, p, &ImportOptions { lenient: true }).unwrap();
+        assert_eq!((r.len(), s.bad_lines), (2, 1));
+    }
+
+    #[test]
+    fn a_pc_time_no_clock_reaches_names_its_record() {
+        let data = encode_motion_bin(&[sample(0.01), sample(1e300), sample(0.03)]);
+        let p = Path::new("MOTION1.BIN");
+        let e = parse_motion_bin(&data, p, &Default::default()).unwrap_err().to_string();
+        assert!(e.starts_with("MOTION1.BIN (byte 36): expected a PC time within ±10000000000 s"), "{e}");
         let (r, s) = parse_motion_bin(&data, p, &ImportOptions { lenient: true }).unwrap();
         assert_eq!((r.len(), s.bad_lines), (2, 1));
     }
