@@ -58,17 +58,22 @@ pub enum HeightDatum {
     /// Orthometric: above the geoid, as the GNSS receiver's geoid model gives it (GGA
     /// altitude above mean sea level = ellipsoidal height − geoid separation N).
     Orthometric,
+    /// Orthometric above the EGM96 geoid (ellipsoidal height − EGM96's N), for drives
+    /// whose GNSS reports no geoid separation. EGM96 and a receiver's own geoid model
+    /// can differ by decimetres, so outputs name which geoid.
+    OrthometricEgm96,
     /// Not stated by the source (e.g. a trajectory CSV with a plain `height` column).
     #[default]
     Unknown,
 }
 
 impl HeightDatum {
-    /// `ellipsoidal`, `orthometric` or `unknown`.
+    /// `ellipsoidal`, `orthometric`, `orthometric_egm96` or `unknown`.
     pub fn as_str(self) -> &'static str {
         match self {
             HeightDatum::Ellipsoidal => "ellipsoidal",
             HeightDatum::Orthometric => "orthometric",
+            HeightDatum::OrthometricEgm96 => "orthometric_egm96",
             HeightDatum::Unknown => "unknown",
         }
     }
@@ -77,6 +82,7 @@ impl HeightDatum {
         Some(match name {
             "ellipsoidal" => HeightDatum::Ellipsoidal,
             "orthometric" => HeightDatum::Orthometric,
+            "orthometric_egm96" => HeightDatum::OrthometricEgm96,
             "unknown" => HeightDatum::Unknown,
             _ => return None,
         })
@@ -88,14 +94,22 @@ impl HeightDatum {
             HeightDatum::Orthometric => {
                 "orthometric heights above the geoid of the GNSS receiver (GGA altitude above mean sea level)"
             }
+            HeightDatum::OrthometricEgm96 => {
+                "orthometric heights above the EGM96 geoid (WGS 84 ellipsoidal height minus EGM96's geoid undulation N)"
+            }
             HeightDatum::Unknown => "heights as the input gave them (datum not stated)",
         }
+    }
+    /// Whether heights in this datum are above a geoid (the receiver's or EGM96).
+    pub fn is_orthometric(self) -> bool {
+        matches!(self, HeightDatum::Orthometric | HeightDatum::OrthometricEgm96)
     }
     /// The trajectory-CSV column name of heights in this datum.
     pub fn csv_column(self) -> &'static str {
         match self {
             HeightDatum::Ellipsoidal => "height_ellipsoidal",
             HeightDatum::Orthometric => "height_orthometric",
+            HeightDatum::OrthometricEgm96 => "height_orthometric_egm96",
             HeightDatum::Unknown => "height",
         }
     }

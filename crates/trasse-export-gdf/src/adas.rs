@@ -83,7 +83,7 @@ pub const ADAS_CSV_HEADER: &str = "road_element_id,offset_m,lat,lon,curvature_1e
 true_heading_1e-3_deg,slope_1e-3_deg_uphill_positive,elevation_cm";
 
 /// [`ADAS_CSV_HEADER`] with the elevation column named after its datum
-/// (`elevation_orthometric_cm`, `elevation_ellipsoidal_cm`).
+/// (`elevation_orthometric_cm`, `elevation_orthometric_egm96_cm`, `elevation_ellipsoidal_cm`).
 pub fn adas_csv_header(datum: HeightDatum) -> String {
     match datum {
         HeightDatum::Unknown => ADAS_CSV_HEADER.to_string(),

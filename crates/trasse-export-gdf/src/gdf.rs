@@ -164,6 +164,7 @@ pub const GDF_CSV_HEADER: &str = "road_element_id,attribute_code,value,unit,pos_
 pub fn elevation_unit(datum: HeightDatum) -> &'static str {
     match datum {
         HeightDatum::Orthometric => "m (orthometric)",
+        HeightDatum::OrthometricEgm96 => "m (orthometric EGM96)",
         HeightDatum::Ellipsoidal => "m (ellipsoidal)",
         HeightDatum::Unknown => "m",
     }

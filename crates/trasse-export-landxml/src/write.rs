@@ -37,6 +37,7 @@ pub fn vertical_datum_text(d: trasse_core::HeightDatum) -> &'static str {
         trasse_core::HeightDatum::Orthometric => {
             "orthometric: geoid of the GNSS receiver (GGA altitude above mean sea level)"
         }
+        trasse_core::HeightDatum::OrthometricEgm96 => "orthometric: EGM96 geoid",
         trasse_core::HeightDatum::Ellipsoidal => "ellipsoidal: WGS 84 ellipsoid",
         trasse_core::HeightDatum::Unknown => "unknown: heights as the input gave them",
     }

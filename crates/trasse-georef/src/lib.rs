@@ -28,6 +28,9 @@
 //!    update at every stop), odometer scale and the time-correlated GNSS error, NMEA
 //!    fixes weighted by HDOP and quality ([`gnss`]), innovation gating, an RTS backward
 //!    pass ([`kalman`]); heights by a small filter of their own.
+//! 7. **Height datum** ([`pipeline::apply_height_datum`]): orthometric heights by the
+//!    receiver's geoid separation (GGA), or by the EGM96 geoid ([`geoid`]) where the
+//!    GNSS reports none.
 //!
 //! Beside the chain: the wheel calibration of eq. 6.9–6.19 against a reference
 //! ([`mod@calibrate`], `trasse calibrate`), the reference itself as a trajectory
@@ -40,6 +43,7 @@
 pub mod accel;
 pub mod calibrate;
 pub mod fusion;
+pub mod geoid;
 pub mod gnss;
 pub mod grid;
 pub mod heading;

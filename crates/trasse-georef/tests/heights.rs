@@ -1,5 +1,5 @@
 //! Heights in the agency's datum (issue 20): orthometric by default where the GGA
-//! gives the geoid separation, ellipsoidal on request or where nothing gives it.
+//! gives the geoid separation, EGM96 where it gives none, ellipsoidal on request.
 
 mod common;
 use common::*;
@@ -50,7 +50,7 @@ fn heights_are_orthometric_by_the_receivers_geoid_separation() {
 }
 
 #[test]
-fn comma2k19_heights_stay_ellipsoidal_and_say_so() {
+fn comma2k19_heights_are_orthometric_by_egm96() {
     let dir = Path::new(concat!(
         env!("CARGO_MANIFEST_DIR"),
         "/../../../shared/data/real/comma2k19-example1/b0c9d2329ad1606b_2018-08-02--08-34-47/40"
@@ -61,20 +61,38 @@ fn comma2k19_heights_stay_ellipsoidal_and_say_so() {
     }
     let drive = trasse_import::import_drive(dir, &Default::default()).unwrap();
     assert!(drive.streams.gnss.iter().all(|f| f.geoid_separation_m.is_nan()));
+    // global_pose (ellipsoidal) reduced by EGM96, sampled every 250 m and interpolated:
+    // against EGM96 evaluated at every epoch, the orthometric truth.
+    let pose = |heights| {
+        let o = GeorefOptions { source: TrajectorySource::Reference, heights, ..Default::default() };
+        georeference(&drive.streams, &drive.van, &o).unwrap()
+    };
+    let (ortho, ell) = (pose(HeightDatum::Orthometric), pose(HeightDatum::Ellipsoidal));
+    assert_eq!(ortho.trajectory.height_datum, HeightDatum::OrthometricEgm96);
+    assert_eq!(ell.trajectory.height_datum, HeightDatum::Ellipsoidal);
+    assert!(ortho.report.warnings.iter().all(|w| !w.contains("geoid")), "{:?}", ortho.report.warnings);
+    let crs = trasse_core::crs::Crs::parse(ell.trajectory.crs.as_deref().unwrap()).unwrap();
+    let mut worst: f64 = 0.0;
+    for (o, e) in ortho.trajectory.epochs.iter().zip(&ell.trajectory.epochs) {
+        let (lat, lon) = crs.to_geographic(e.easting_m, e.northing_m).unwrap();
+        let truth = e.height_m - trasse_georef::geoid::egm96_undulation_m(lat, lon);
+        worst = worst.max((o.height_m - truth).abs());
+    }
+    eprintln!("comma2k19: interpolated EGM96 N departs from N at every epoch by {worst:.1e} m at most");
+    assert!(worst < 0.01, "interpolated EGM96 heights {worst} m off the orthometric truth");
+    // San Francisco: N ≈ −32.3 m, so heights rise by ≈ 32 m.
+    let rise = ortho.trajectory.epochs[0].height_m - ell.trajectory.epochs[0].height_m;
+    assert!((rise - 32.4).abs() < 1.0, "EGM96 N at the drive {} m", -rise);
+
+    // The u-blox altitude is ellipsoidal like global_pose's (measured: 1.1 m apart on
+    // average; an altitude above sea level would be ≈ 32 m above it in San Francisco):
+    // both reduced by EGM96, they stay that close.
     let o = GeorefOptions { source: TrajectorySource::Gnss, ..Default::default() };
     let g = georeference(&drive.streams, &drive.van, &o).unwrap();
-    assert_eq!(g.trajectory.height_datum, HeightDatum::Ellipsoidal);
-    assert!(g.report.warnings.iter().any(|w| w.contains("no geoid separation")), "{:?}", g.report.warnings);
-    // The u-blox altitude is ellipsoidal like global_pose's (measured: 1.1 m apart on
-    // average; an altitude above sea level would be ≈ 32 m above it in San Francisco).
-    let pose = georeference(
-        &drive.streams,
-        &drive.van,
-        &GeorefOptions { source: TrajectorySource::Reference, ..Default::default() },
-    )
-    .unwrap();
-    let t: Vec<f64> = pose.trajectory.epochs.iter().map(|e| e.time_s).collect();
-    let h: Vec<f64> = pose.trajectory.epochs.iter().map(|e| e.height_m).collect();
+    assert_eq!(g.trajectory.height_datum, HeightDatum::OrthometricEgm96);
+    assert!(g.report.warnings.iter().all(|w| !w.contains("geoid")), "{:?}", g.report.warnings);
+    let t: Vec<f64> = ortho.trajectory.epochs.iter().map(|e| e.time_s).collect();
+    let h: Vec<f64> = ortho.trajectory.epochs.iter().map(|e| e.height_m).collect();
     let d: Vec<f64> = g
         .trajectory
         .epochs
@@ -82,9 +100,10 @@ fn comma2k19_heights_stay_ellipsoidal_and_say_so() {
         .filter_map(|e| Some(e.height_m - trasse_georef::resample::interpolate(&t, &h, e.time_s)?))
         .collect();
     let mean = d.iter().sum::<f64>() / d.len() as f64;
-    assert!(mean.abs() < 3.0, "u-blox altitude {mean} m off global_pose's ellipsoidal height");
-    // Asked for ellipsoidal heights, no warning.
+    assert!(mean.abs() < 3.0, "u-blox orthometric height {mean} m off global_pose's");
+    // Asked for ellipsoidal heights: ellipsoidal, no warning.
     let o = GeorefOptions { heights: HeightDatum::Ellipsoidal, ..o };
     let quiet = georeference(&drive.streams, &drive.van, &o).unwrap();
+    assert_eq!(quiet.trajectory.height_datum, HeightDatum::Ellipsoidal);
     assert!(quiet.report.warnings.iter().all(|w| !w.contains("geoid")), "{:?}", quiet.report.warnings);
 }

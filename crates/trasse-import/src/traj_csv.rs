@@ -1,7 +1,7 @@
 //! Trajectory CSV (drive-formats.md, last section; see `formats/trajectory-csv.md`):
 //! a header row naming the columns, then one point per row. Recognised columns
 //! (case-insensitive): `time`; `x`/`easting`/`e`, `y`/`northing`/`n`,
-//! `z`/`alt`/`height` (or `height_orthometric`/`height_ellipsoidal`, which also set the
+//! `z`/`alt`/`height` (or `height_orthometric`/`height_orthometric_egm96`/`height_ellipsoidal`, which also set the
 //! trajectory's [`HeightDatum`]); or `lat`, `lon` in WGS84 degrees. The columns trasse itself
 //! writes (`heading_deg`, `speed_mps`, `sigma_e_m`, `sigma_n_m`, `source`) are read
 //! too, others ignored. Delimiter: `,` (or `;`/tab when the header has no comma).
@@ -35,7 +35,9 @@ fn column_of(name: &str) -> Option<Col> {
         "time" | "t" | "time_s" | "gps_time" => Col::Time,
         "x" | "easting" | "e" => Col::X,
         "y" | "northing" | "n" => Col::Y,
-        "z" | "alt" | "height" | "height_ellipsoidal" | "height_orthometric" => Col::Z,
+        "z" | "alt" | "height" | "height_ellipsoidal" | "height_orthometric" | "height_orthometric_egm96" => {
+            Col::Z
+        }
         "lat" | "latitude" => Col::Lat,
         "lon" | "longitude" => Col::Lon,
         "heading_deg" => Col::HeadingDeg,
@@ -93,7 +95,7 @@ pub fn parse_trajectory_csv(
     let has = |c: Col| cols[..ncols].contains(&Some(c));
     // The datum as trasse's own header names it (`height_orthometric`, …), else unknown.
     let header_text = String::from_utf8_lossy(header).to_ascii_lowercase();
-    let height_datum = [HeightDatum::Ellipsoidal, HeightDatum::Orthometric]
+    let height_datum = [HeightDatum::Ellipsoidal, HeightDatum::Orthometric, HeightDatum::OrthometricEgm96]
         .into_iter()
         .find(|d| header_text.split(delim as char).any(|n| n.trim().trim_matches('"') == d.csv_column()))
         .unwrap_or(HeightDatum::Unknown);

@@ -39,15 +39,21 @@ pub fn readme_text(p: &Processed, files: &[String]) -> String {
             "  = the GNSS ellipsoidal height minus the geoid separation N that the receiver reported \
              (NMEA GGA field 11), interpolated in time; convert again with --heights ellipsoidal.\n",
         ),
+        HeightDatum::OrthometricEgm96 => o.push_str(
+            "  = the ellipsoidal height minus the EGM96 geoid undulation N (degree-360 spherical \
+             harmonics, evaluated every 250 m along the drive and interpolated): the drive's GNSS \
+             reports no geoid separation. EGM96 and a national geoid can differ by decimetres; \
+             convert again with --heights ellipsoidal to apply your own.\n",
+        ),
         HeightDatum::Ellipsoidal => o.push_str(
-            "  The drive's GNSS gives no geoid separation (or --heights ellipsoidal was asked for): \
-             subtract your geoid model's N for heights above sea level.\n",
+            "  --heights ellipsoidal was asked for (or no geoid could be applied): subtract your \
+             geoid model's N for heights above sea level.\n",
         ),
         HeightDatum::Unknown => {}
     }
     o.push_str(
         "  Named in: LandXML CoordinateSystem@verticalDatum, GeoPackage drives.height_datum, \
-         GDF EL unit (m (orthometric) / m (ellipsoidal)), ADAS column elevation_<datum>_cm, \
+         GDF EL unit (m (orthometric) / m (orthometric EGM96) / m (ellipsoidal)), ADAS column elevation_<datum>_cm, \
          the report's summary.\n",
     );
     o.push_str(

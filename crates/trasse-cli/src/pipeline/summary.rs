@@ -3,7 +3,7 @@
 //! against the reference trajectory (SBET) when the drive has one.
 
 use trasse_core::angle::wrap_pi;
-use trasse_core::crs::Crs;
+use trasse_core::crs::{Crs, CrsBackend};
 use trasse_core::registry::{AccuracyFigure, SummaryTable};
 use trasse_core::stream::{DriveStreams, ReferenceEpoch};
 use trasse_core::{Result, Trajectory, TrajectorySource};
@@ -237,7 +237,7 @@ pub fn accuracy_vs_reference(
         })
         .collect();
     let mut r = reference_trajectory(&at, &Crs::parse(crs_name)?, t.gps_week)?;
-    let _ = apply_height_datum(&mut r, &streams.gnss, t.height_datum);
+    let _ = apply_height_datum(&mut r, &streams.gnss, t.height_datum, CrsBackend::preferred());
     let (mut horiz, mut height, mut heading) = (Vec::new(), Vec::new(), Vec::new());
     for (&k, r) in covered.iter().zip(&r.epochs) {
         let e = &t.epochs[k];

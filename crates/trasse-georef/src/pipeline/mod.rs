@@ -59,8 +59,8 @@ pub struct GeorefOptions {
     /// Distance of the initial GNSS alignment, m.
     pub align_distance_m: f64,
     /// The height datum wanted: orthometric (the default) reduces ellipsoidal heights by
-    /// the GNSS receiver's geoid separation where the drive has one
-    /// ([`apply_height_datum`]); ellipsoidal keeps them.
+    /// the GNSS receiver's geoid separation where the drive has one, else by the EGM96
+    /// geoid ([`apply_height_datum`]); ellipsoidal keeps them.
     pub heights: HeightDatum,
 }
 
@@ -169,7 +169,9 @@ pub fn georeference(
     options: &GeorefOptions,
 ) -> Result<Georeferenced> {
     let mut g = georeference_unchecked(streams, van, options)?;
-    if let Some(w) = apply_height_datum(&mut g.trajectory, &streams.gnss, options.heights) {
+    if let Some(w) =
+        apply_height_datum(&mut g.trajectory, &streams.gnss, options.heights, options.crs_backend)
+    {
         g.report.warnings.push(w);
     }
     g.report.height_datum = g.trajectory.height_datum;
@@ -211,14 +213,23 @@ pub fn georeference(
     Ok(g)
 }
 
-/// Puts the ellipsoidal heights of `t` into the `wanted` datum. Orthometric: each
-/// epoch's height minus the geoid separation N the GNSS receiver reported (GGA field
-/// 11), interpolated linearly in time between the fixes that carry one and held beyond
-/// the first and last (N changes by centimetres over kilometres). A drive without any
-/// separation keeps its ellipsoidal heights, with the warning returned; a trajectory not
-/// in ellipsoidal heights (a local frame) is left as it is.
-pub fn apply_height_datum(t: &mut Trajectory, gnss: &[GnssFix], wanted: HeightDatum) -> Option<String> {
-    if t.height_datum != HeightDatum::Ellipsoidal || wanted != HeightDatum::Orthometric {
+/// Puts the ellipsoidal heights of `t` into the `wanted` datum. Orthometric (either
+/// variant): each epoch's height minus the geoid separation N the GNSS receiver
+/// reported (GGA field 11), interpolated linearly in time between the fixes that carry
+/// one and held beyond the first and last (N changes by centimetres over kilometres);
+/// the datum becomes [`HeightDatum::Orthometric`]. A drive whose GNSS gives no
+/// separation (comma2k19, an SBET-only drive) takes N from the EGM96 geoid instead
+/// ([`crate::geoid::undulation_along`]) and becomes [`HeightDatum::OrthometricEgm96`].
+/// A trajectory not in ellipsoidal heights (a local frame, heights already reduced) is
+/// left as it is. Returns a warning when no geoid could be applied (a CRS that cannot
+/// give latitudes).
+pub fn apply_height_datum(
+    t: &mut Trajectory,
+    gnss: &[GnssFix],
+    wanted: HeightDatum,
+    backend: CrsBackend,
+) -> Option<String> {
+    if t.height_datum != HeightDatum::Ellipsoidal || !wanted.is_orthometric() {
         return None;
     }
     let (times, sep): (Vec<f64>, Vec<f64>) = gnss
@@ -227,11 +238,25 @@ pub fn apply_height_datum(t: &mut Trajectory, gnss: &[GnssFix], wanted: HeightDa
         .map(|f| (f.time_s, f.geoid_separation_m))
         .unzip();
     if times.is_empty() {
-        return Some(
-            "the GNSS data give no geoid separation: heights are ellipsoidal (WGS 84), not orthometric \
-             (--heights ellipsoidal says so without this warning)"
-                .into(),
-        );
+        let n = match t.crs.as_deref() {
+            Some(name) => {
+                Crs::parse_with(name, backend).and_then(|crs| crate::geoid::undulation_along(t, &crs))
+            }
+            None => return None, // a local frame: no latitude, no geoid
+        };
+        return match n {
+            Ok(n) => {
+                for (e, n) in t.epochs.iter_mut().zip(n) {
+                    e.height_m -= n;
+                }
+                t.height_datum = HeightDatum::OrthometricEgm96;
+                None
+            }
+            Err(e) => Some(format!(
+                "the GNSS data give no geoid separation and the EGM96 geoid could not be applied ({e}): \
+                 heights are ellipsoidal (WGS 84), not orthometric"
+            )),
+        };
     }
     let mut k = 0;
     for e in &mut t.epochs {
