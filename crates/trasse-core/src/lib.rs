@@ -13,7 +13,7 @@
 //! | curvature | `κ = 1/R` in 1/m, **positive for a left (counter-clockwise) turn**. Along an element, `dθ/ds = −κ` for the azimuth `θ` (a left turn lowers the azimuth). |
 //! | station | metres along the alignment, increasing in the drive direction; an alignment starts at `sta_start_m` (may be negative). |
 //! | time | GPS seconds of week (`time_s`, f64) plus the GPS week where known (`gps_week`). |
-//! | height | metres above the datum the trajectory states ([`HeightDatum`]): orthometric (ellipsoidal − the GNSS receiver's geoid separation N) by default where the drive's GNSS gives N, else ellipsoidal (WGS 84); the vertical profile and every output's heights are in the trajectory's datum, and each output names it. |
+//! | height | metres above the datum the trajectory states ([`HeightDatum`]): orthometric (ellipsoidal − the GNSS receiver's geoid separation N) by default where the drive's GNSS gives N, else orthometric above the EGM96 geoid (ellipsoidal − EGM96's N); ellipsoidal (WGS 84) on request; the vertical profile and every output's heights are in the trajectory's datum, and each output names it. |
 //! | distances | measured on the ground (wheels) are *ground* distances; grid distances differ by the point scale factor (see [`crs::GridFactors`]). |
 //!
 //! Units sit in field names (`length_m`, `rate_deg_s`, `curvature_per_m`), and

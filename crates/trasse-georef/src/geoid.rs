@@ -19,8 +19,8 @@ use trasse_core::{Result, Trajectory};
 
 /// Distance along the trajectory between two evaluations of EGM96, m. N changes by
 /// centimetres per kilometre; linear interpolation over this spacing departed from
-/// evaluating every epoch by 6 µm at most on the 1 km comma2k19 segment (measured by
-/// the test `comma2k19_heights_are_orthometric_by_egm96` in tests/heights.rs).
+/// evaluating every epoch by 6 µm at most on the 1 km comma2k19 segment and 4 µm on a
+/// 20 km line near Stuttgart (measured by the tests in tests/heights.rs).
 pub const SAMPLE_SPACING_M: f64 = 250.0;
 
 /// EGM96 geoid undulation N (geoid above the WGS 84 ellipsoid) at a WGS 84 point, m:

@@ -107,3 +107,76 @@ fn comma2k19_heights_are_orthometric_by_egm96() {
     assert_eq!(quiet.trajectory.height_datum, HeightDatum::Ellipsoidal);
     assert!(quiet.report.warnings.iter().all(|w| !w.contains("geoid")), "{:?}", quiet.report.warnings);
 }
+
+#[test]
+fn a_drive_without_gnss_gets_egm96_heights() {
+    // An SBET-only drive: no GNSS fixes at all. 20 km north-east from Stuttgart in
+    // UTM 32N, an epoch every 50 m, one without a position.
+    use trasse_core::crs::{Crs, CrsBackend};
+    use trasse_core::{Trajectory, TrajectoryEpoch};
+    let crs = Crs::parse("EPSG:32632").unwrap();
+    let (e0, n0) = crs.to_grid(48.78, 9.18).unwrap();
+    let epochs: Vec<TrajectoryEpoch> = (0..400)
+        .map(|k| {
+            let s = 50.0 * k as f64;
+            let nan = if k == 7 { f64::NAN } else { 0.0 };
+            TrajectoryEpoch {
+                time_s: k as f64,
+                easting_m: e0 + s * 0.6 + nan,
+                northing_m: n0 + s * 0.8,
+                height_m: 300.0,
+                heading_rad: 0.6f64.atan2(0.8),
+                speed_mps: 50.0,
+                sigma_e_m: 0.05,
+                sigma_n_m: 0.05,
+                source: TrajectorySource::Reference,
+            }
+        })
+        .collect();
+    let mut t = Trajectory {
+        crs: Some("EPSG:32632".into()),
+        gps_week: None,
+        height_datum: HeightDatum::Ellipsoidal,
+        epochs,
+    };
+    let before = t.clone();
+    let w = trasse_georef::pipeline::apply_height_datum(
+        &mut t,
+        &[],
+        HeightDatum::Orthometric,
+        CrsBackend::Proj4rs,
+    );
+    assert_eq!(w, None);
+    assert_eq!(t.height_datum, HeightDatum::OrthometricEgm96);
+    let mut worst: f64 = 0.0;
+    for (a, b) in t.epochs.iter().zip(&before.epochs) {
+        if !b.easting_m.is_finite() {
+            // Takes N at the distance reached: the previous epoch's.
+            assert!(a.height_m.is_finite());
+            continue;
+        }
+        let (lat, lon) = crs.to_geographic(b.easting_m, b.northing_m).unwrap();
+        let n = trasse_georef::geoid::egm96_undulation_m(lat, lon);
+        if b.time_s == 0.0 {
+            eprintln!("EGM96 N at {lat:.4} {lon:.4}: {n:.3} m");
+        }
+        worst = worst.max((a.height_m - (b.height_m - n)).abs());
+    }
+    eprintln!(
+        "20 km near Stuttgart: interpolated EGM96 N departs from N at every epoch by {worst:.1e} m at most"
+    );
+    assert!(worst < 0.005, "{worst} m");
+    // Ellipsoidal asked for: nothing changes.
+    let mut e = before.clone();
+    assert_eq!(
+        trasse_georef::pipeline::apply_height_datum(
+            &mut e,
+            &[],
+            HeightDatum::Ellipsoidal,
+            CrsBackend::Proj4rs
+        ),
+        None
+    );
+    assert_eq!(e.height_datum, HeightDatum::Ellipsoidal);
+    assert!(e.epochs.iter().all(|p| p.height_m == 300.0), "heights unchanged");
+}

@@ -51,7 +51,8 @@ pub struct SettingsArgs {
     #[arg(long)]
     pub lenient: bool,
     /// Height datum of the outputs: orthometric (GNSS height minus the receiver's geoid
-    /// separation; the default where the drive's GGA gives one) or ellipsoidal (WGS 84)
+    /// separation where the drive's GGA gives one, else minus the EGM96 geoid's N; the
+    /// default) or ellipsoidal (WGS 84)
     #[arg(long, value_name = "DATUM", value_parser = ["orthometric", "ellipsoidal"])]
     pub heights: Option<String>,
 }

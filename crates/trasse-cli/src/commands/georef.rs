@@ -38,8 +38,8 @@ pub struct Args {
     /// Skip and count malformed lines instead of stopping at the first
     #[arg(long)]
     pub lenient: bool,
-    /// Height datum: orthometric (GNSS height minus the receiver's geoid separation; the
-    /// default where the drive's GGA gives one) or ellipsoidal (WGS 84)
+    /// Height datum: orthometric (GNSS height minus the receiver's geoid separation where
+    /// the drive's GGA gives one, else minus the EGM96 geoid's N) or ellipsoidal (WGS 84)
     #[arg(long, value_name = "DATUM", default_value = "orthometric", value_parser = ["orthometric", "ellipsoidal"])]
     pub heights: String,
     /// No summary on stderr (errors still go there)

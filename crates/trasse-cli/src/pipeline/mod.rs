@@ -38,8 +38,8 @@ pub struct Settings {
     pub lenient: bool,
     /// Design speed for the element checks, km/h.
     pub design_speed_kmh: Option<f64>,
-    /// Height datum of the outputs; `None`: orthometric where the drive's GNSS gives the
-    /// geoid separation, else ellipsoidal.
+    /// Height datum of the outputs; `None`: orthometric, by the geoid separation of the
+    /// drive's GNSS where it gives one, else by the EGM96 geoid.
     pub heights: Option<trasse_core::HeightDatum>,
 }
 
