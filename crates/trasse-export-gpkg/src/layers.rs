@@ -542,7 +542,7 @@ fn drives(input: &ExportInput<'_>) -> Table {
                 "height_datum",
                 Text,
                 "height datum",
-                "Datum of every height in the file: orthometric (the receiver's geoid), orthometric_egm96 (the EGM96 geoid) or WGS 84 ellipsoidal",
+                "Datum of every height in the file: orthometric above the receiver's geoid, orthometric above the EGM96 geoid, or WGS 84 ellipsoidal",
             ),
         ],
     );
