@@ -147,8 +147,22 @@ impl StagedFiles {
         for (target, _) in &files {
             let b = backup_path_for(target);
             let _ = fs::remove_file(&b);
-            let kept = target.exists() && (fs::hard_link(target, &b).is_ok() || fs::copy(target, &b).is_ok());
-            backups.push(kept.then_some(b));
+            if !target.exists() {
+                backups.push(None);
+                continue;
+            }
+            if let Err(e) = fs::hard_link(target, &b).or_else(|_| fs::copy(target, &b).map(|_| ())) {
+                // Without a backup a failed rename could not put this output back: stop
+                // before any target is touched.
+                for (_, s) in &files {
+                    let _ = fs::remove_file(s);
+                }
+                for kept in backups.iter().flatten() {
+                    let _ = fs::remove_file(kept);
+                }
+                return Err(Error::io(target, e));
+            }
+            backups.push(Some(b));
         }
         let mut result = Ok(());
         let mut done = 0;

@@ -30,6 +30,8 @@
 //!   - `lanes`: one lane section on the reference line with one `driving` lane each
 //!     way (`id` 1 left, −1 right), [`DEFAULT_LANE_WIDTH_M`] wide (or
 //!     [`WriteOptions::lane_width_m`]), a broken centre line and solid edge lines.
+//!   - in the header, `userData code="trasse:heightDatum"`: what the elevations are
+//!     above (orthometric, EGM96 or ellipsoidal), when the drive has a trajectory;
 //!   - `userData code="trasse:staStart"`: the alignment's start station (OpenDRIVE's
 //!     `s` starts at 0 on every road; the reader restores the station from it).
 //!
@@ -62,7 +64,9 @@ mod read;
 mod write;
 
 pub use read::{read_file, read_str, ElevationPoly, XodrFile, XodrRoad};
-pub use write::{to_string, write_file, WriteOptions, DEFAULT_LANE_WIDTH_M, STA_START_CODE};
+pub use write::{
+    to_string, write_file, WriteOptions, DEFAULT_LANE_WIDTH_M, HEIGHT_DATUM_CODE, STA_START_CODE,
+};
 
 use std::path::Path;
 use trasse_core::registry::{ExportInput, Exporter};
@@ -86,6 +90,7 @@ impl Exporter for XodrExporter {
         let options = WriteOptions {
             crs: input.crs_name().map(str::to_owned),
             drive_id: Some(input.drive_id.to_owned()),
+            height_datum: input.trajectory.map(|_| input.height_datum().describe().to_owned()),
             ..WriteOptions::default()
         };
         write_file(path, input.alignments, &options)
@@ -127,6 +132,18 @@ mod tests {
         let source = format!("value=\"trasse {}, drive drive-7\"", env!("CARGO_PKG_VERSION"));
         assert!(text.contains(&source), "{text}");
         assert!(text.contains("+proj=utm +zone=32") && text.contains("<road name=\"A1\""), "{text}");
+        assert!(!text.contains("trasse:heightDatum"), "no trajectory, no heights to name: {text}");
+        let t = trasse_core::Trajectory {
+            crs: Some("EPSG:25832".into()),
+            gps_week: None,
+            height_datum: trasse_core::trajectory::HeightDatum::OrthometricEgm96,
+            epochs: Vec::new(),
+        };
+        XodrExporter.export(&ExportInput { trajectory: Some(&t), ..input }, &path).unwrap();
+        let text = std::fs::read_to_string(&path).unwrap();
+        let value = t.height_datum.describe().replace('\'', "&apos;");
+        let datum = format!("code=\"trasse:heightDatum\" value=\"{value}\"");
+        assert!(text.contains(&datum), "{text}");
         // A CRS that is not an EPSG code is refused rather than written without georeference.
         let bad = ExportInput { crs: Some("my local grid"), ..input };
         let e = XodrExporter.export(&bad, &dir.join("x.xodr")).unwrap_err().to_string();

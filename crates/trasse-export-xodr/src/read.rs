@@ -65,7 +65,12 @@ pub struct XodrFile {
 /// Reads an OpenDRIVE file written by [`crate::write_file`].
 pub fn read_file(path: impl AsRef<Path>) -> Result<XodrFile> {
     let path = path.as_ref();
-    let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+    // Only a regular file within the alignment size limit (never /dev/zero or a pipe).
+    let bytes = trasse_core::input::read_input(path, trasse_core::input::InputKind::Alignment)?;
+    let text = String::from_utf8(bytes).map_err(|e| {
+        let at = e.utf8_error().valid_up_to();
+        Error::invalid(format!("{} (byte {at})", path.display()), "expected UTF-8 text")
+    })?;
     read_str(&text, Some(path))
 }
 

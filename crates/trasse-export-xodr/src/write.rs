@@ -15,6 +15,9 @@ use trasse_core::{Alignment, Element, ElementKind, Profile};
 /// Lane width written when nothing better is known, m (a common rural lane).
 pub const DEFAULT_LANE_WIDTH_M: f64 = 3.5;
 
+/// The header's `userData@code` saying what the elevations are above.
+pub const HEIGHT_DATUM_CODE: &str = "trasse:heightDatum";
+
 /// The `userData@code` holding an alignment's start station, m.
 pub const STA_START_CODE: &str = "trasse:staStart";
 
@@ -42,11 +45,21 @@ pub struct WriteOptions {
     pub lane_width_m: f64,
     /// Unix time of `header@date` (UTC); `None`: `SOURCE_DATE_EPOCH` if set, else now.
     pub unix_time_s: Option<i64>,
+    /// What the elevations are above (`userData code="trasse:heightDatum"`), e.g.
+    /// [`HeightDatum::describe`](trasse_core::trajectory::HeightDatum::describe); `None`:
+    /// not written.
+    pub height_datum: Option<String>,
 }
 
 impl Default for WriteOptions {
     fn default() -> Self {
-        WriteOptions { crs: None, drive_id: None, lane_width_m: DEFAULT_LANE_WIDTH_M, unix_time_s: None }
+        WriteOptions {
+            crs: None,
+            drive_id: None,
+            lane_width_m: DEFAULT_LANE_WIDTH_M,
+            unix_time_s: None,
+            height_datum: None,
+        }
     }
 }
 
@@ -132,6 +145,11 @@ pub fn to_string(alignments: &[Alignment], options: &WriteOptions) -> Result<Str
                     w.create_element("userData")
                         .with_attributes([("code", "trasse:source"), ("value", source.as_str())])
                         .write_empty()?;
+                    if let Some(datum) = &options.height_datum {
+                        w.create_element("userData")
+                            .with_attributes([("code", HEIGHT_DATUM_CODE), ("value", datum.as_str())])
+                            .write_empty()?;
+                    }
                     Ok(())
                 })?;
             for (i, a) in alignments.iter().enumerate() {

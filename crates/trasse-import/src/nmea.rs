@@ -208,8 +208,13 @@ fn fix_of(e: &Epoch, time_s: f64) -> GnssFix {
             } else if let Some((lat, lon)) = g.position {
                 f.lat_deg = lat;
                 f.lon_deg = lon;
-                f.height_m = g.alt_m + g.geoid_sep_m.unwrap_or(0.0);
-                f.geoid_separation_m = g.geoid_sep_m.unwrap_or(f64::NAN);
+                // GGA's altitude is above the receiver's geoid (NMEA 0183); without the
+                // separation the ellipsoidal height is unknown, so the altitude is carried as
+                // it is with N = 0: reduced by nothing, it stays above the receiver's geoid
+                // (taking it for ellipsoidal and reducing it by EGM96 put it N metres low).
+                let n = g.geoid_sep_m.unwrap_or(0.0);
+                f.height_m = g.alt_m + n;
+                f.geoid_separation_m = n;
             }
         }
         (None, Some(r)) => {

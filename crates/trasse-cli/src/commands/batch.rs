@@ -16,7 +16,7 @@ drive.toml and van profile it reads; SHA-256) and settings equal those recorded 
 table, and whose files are all in DIR, is skipped. \
 A failing drive never stops the others. An interrupted run leaves the database as of the last committed \
 drive; run again to finish. Writes the run summary to DIR/batch-summary-<time>-<pid>.json and its copy DIR/batch-summary.json (or to \
---summary) and exits 1 when any drive failed. Concurrent runs on one --db take turns on it (DIR/.<db>.lock); \
+--summary) and exits 1 when any drive failed. Concurrent runs on one --db take turns on it (a lock file .<db name>.lock beside the database); \
 temporary files of killed runs are removed. --jobs is capped at 8 per CPU.\n\nExample:\n  trasse batch drives/ --out network/ --jobs 2"
 )]
 pub struct Args {

@@ -54,7 +54,8 @@ pub fn readme_text(p: &Processed, files: &[String]) -> String {
     o.push_str(
         "  Named in: LandXML CoordinateSystem@verticalDatum, GeoPackage drives.height_datum, \
          GDF EL unit (m (orthometric) / m (orthometric EGM96) / m (ellipsoidal)), ADAS column elevation_<datum>_cm, \
-         the report's summary.\n",
+         the report's summary; with --format ifc IfcProjectedCRS.VerticalDatum, with --format xodr \
+         the OpenDRIVE header's userData trasse:heightDatum.\n",
     );
     o.push_str(
         "\nUnits: lengths, stations, radii, offsets and clothoid parameters A in m; curvature in 1/m \
@@ -80,7 +81,9 @@ pub fn readme_text(p: &Processed, files: &[String]) -> String {
          - GeoPackage heading columns and trajectory CSV heading_deg: grid azimuth, degrees CLOCKWISE \
          from GRID north.\n\
          - GDF HD and ADAS true_heading_1e-3_deg: TRUE (geodetic) azimuth, degrees clockwise from \
-         true north = grid azimuth + meridian convergence.\n",
+         true north = grid azimuth + meridian convergence.\n\
+         (IFC StartDirection and OpenDRIVE hdg, when written: RADIANS counter-clockwise from the grid \
+         x (east) axis = 90° − grid azimuth, in radians.)\n",
     );
     o.push_str(
         "\nCurvature sign: positive for a LEFT (counter-clockwise) turn in the drive direction, \

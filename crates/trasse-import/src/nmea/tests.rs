@@ -35,6 +35,20 @@ fn one_epoch_from_all_four_sentences() {
 }
 
 #[test]
+fn an_altitude_without_separation_stays_above_the_receivers_geoid() {
+    let text = [
+        s("GPRMC,120000.00,A,4846.8000,N,00910.8000,E,19.438,90.0,221106,,,A"),
+        s("GPGGA,120000.00,4846.8000,N,00910.8000,E,1,08,1.2,250.0,M,,M,,"),
+    ]
+    .concat();
+    let (log, _) = parse(&text, false).unwrap();
+    // Height − separation is what georeferencing makes of it: the GGA altitude itself,
+    // not that altitude less an EGM96 N of 48 m.
+    let f = log.fixes[0];
+    assert_eq!((f.height_m, f.geoid_separation_m), (250.0, 0.0));
+}
+
+#[test]
 fn no_fix_epochs_are_gaps_not_positions() {
     let text = [
         s("GNRMC,120000.0,V,,,,,,,221106,,,N"),
