@@ -261,11 +261,18 @@ impl StepFile {
     }
 }
 
+/// How deep lists and typed values may nest. IFC needs about three levels (a list of
+/// lists of typed values); the bound keeps a hostile `#1=A((((((…` from overflowing
+/// the stack of the recursive [`Parser::value`].
+pub const MAX_NESTING: usize = 64;
+
 struct Parser<'a> {
     bytes: &'a [u8],
     pos: usize,
     line: u64,
     path: Option<&'a Path>,
+    /// Lists and typed values currently open (bounded by [`MAX_NESTING`]).
+    depth: usize,
 }
 
 impl<'a> Parser<'a> {
@@ -352,7 +359,27 @@ impl<'a> Parser<'a> {
         &self.bytes[start..self.pos]
     }
 
+    /// One parameter; lists and typed values recurse, at most [`MAX_NESTING`] deep.
     fn value(&mut self) -> Result<Value> {
+        self.depth += 1;
+        let v = self.value_inner();
+        self.depth -= 1;
+        v
+    }
+
+    /// Refuses to open a list or typed value deeper than [`MAX_NESTING`].
+    fn check_depth(&self) -> Result<()> {
+        if self.depth > MAX_NESTING {
+            return Err(Error::parse(
+                self.loc(),
+                format!("parameters nested at most {MAX_NESTING} levels deep"),
+                Some(format!("lists or typed values nested deeper than {MAX_NESTING} levels")),
+            ));
+        }
+        Ok(())
+    }
+
+    fn value_inner(&mut self) -> Result<Value> {
         self.skip_ws()?;
         match self.peek() {
             Some(b'$') => {
@@ -383,6 +410,7 @@ impl<'a> Parser<'a> {
                 Ok(Value::Enum(name))
             }
             Some(b'(') => {
+                self.check_depth()?;
                 self.pos += 1;
                 let mut items = Vec::new();
                 self.skip_ws()?;
@@ -416,6 +444,7 @@ impl<'a> Parser<'a> {
             }
             Some(c) if c == b'-' || c == b'+' || c.is_ascii_digit() => self.number(),
             Some(c) if c.is_ascii_alphabetic() => {
+                self.check_depth()?;
                 let ty = self.keyword();
                 self.expect(b'(')?;
                 let inner = self.value()?;
@@ -542,7 +571,7 @@ fn decode_str(raw: &[u8]) -> String {
 /// Parses a STEP file's text; `path` only names it in errors.
 pub fn parse(text: &str, path: Option<&Path>) -> Result<StepFile> {
     let text = text.strip_prefix('\u{feff}').unwrap_or(text);
-    let mut p = Parser { bytes: text.as_bytes(), pos: 0, line: 1, path };
+    let mut p = Parser { bytes: text.as_bytes(), pos: 0, line: 1, path, depth: 0 };
     p.skip_ws()?;
     if p.keyword() != "ISO-10303-21" {
         return Err(p.err("ISO-10303-21; (the first line of a STEP/IFC file)"));
@@ -692,5 +721,34 @@ mod tests {
         assert!(e.to_string().contains("#1 appears twice"), "{e}");
         let e = parse("hello", Some(Path::new("x.ifc"))).unwrap_err().to_string();
         assert!(e.starts_with("x.ifc:1: expected ISO-10303-21;"), "{e}");
+    }
+
+    #[test]
+    fn deep_nesting_is_an_error_not_a_stack_overflow() {
+        let n = 200_000;
+        for (open, close) in [("(", ")"), ("IFCX(", ")")] {
+            let text = format!(
+                "ISO-10303-21;\nHEADER;\nENDSEC;\nDATA;\n#1=IFCX(1.);\n#2=A({}1.{});\nENDSEC;\nEND-ISO-10303-21;\n",
+                open.repeat(n),
+                close.repeat(n)
+            );
+            let e = parse(&text, Some(Path::new("deep.ifc"))).unwrap_err().to_string();
+            assert!(e.starts_with("deep.ifc:6: expected parameters nested at most 64 levels deep"), "{e}");
+            assert!(e.contains("nested deeper than 64 levels"), "{e}");
+        }
+        // 64 levels (the entity's own list included) still parse.
+        let text = format!(
+            "ISO-10303-21;\nDATA;\n#1=A({}1.{});\nENDSEC;\nEND-ISO-10303-21;\n",
+            "(".repeat(MAX_NESTING - 1),
+            ")".repeat(MAX_NESTING - 1)
+        );
+        let f = parse(&text, None).unwrap();
+        let mut v = &f.entities[&1].args[0];
+        let mut levels = 1;
+        while let Value::List(items) = v {
+            levels += 1;
+            v = &items[0];
+        }
+        assert_eq!((levels, v), (MAX_NESTING, &Value::Real(1.0)));
     }
 }
