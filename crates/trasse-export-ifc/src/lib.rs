@@ -90,6 +90,7 @@ impl Exporter for IfcExporter {
             crs: input.crs_name().map(str::to_owned),
             project_name: Some(input.drive_id.to_owned()),
             unix_time_s: None,
+            file_name: Some(format!("{}.ifc", trasse_core::naming::file_stem(input.drive_id))),
         };
         write_file(path, input.alignments, &options)
     }

@@ -166,6 +166,35 @@ fn exporter_writes_atomically_and_names_itself() {
 }
 
 #[test]
+fn header_names_the_drive_file_not_the_staged_path() {
+    let a = sample_alignment();
+    let dir = tempfile::tempdir().unwrap();
+    for (id, expected) in [("A9-north", "A9-north.ifc"), ("a/b", "a_b-")] {
+        // The pipeline writes to a hidden staged temporary and renames it afterwards.
+        let staged = dir.path().join(".x.ifc.123.staged");
+        let input = ExportInput {
+            drive_id: id,
+            alignments: std::slice::from_ref(&a),
+            trajectory: None,
+            curvature: &[],
+            crs: None,
+            drive: None,
+        };
+        IfcExporter.export(&input, &staged).unwrap();
+        let text = std::fs::read_to_string(&staged).unwrap();
+        let header = text.lines().find(|l| l.starts_with("FILE_NAME(")).unwrap();
+        let name = format!("{}.ifc", trasse_core::naming::file_stem(id));
+        assert!(name.starts_with(expected), "{name}");
+        assert!(header.starts_with(&format!("FILE_NAME('{name}',")), "{header}");
+        assert!(!header.contains("staged") && !header.contains("123"), "{header}");
+    }
+    // Without a name (library use) the header's name is empty, whatever the path.
+    let path = dir.path().join(".y.ifc.456.staged");
+    write_file(&path, &[a], &WriteOptions { unix_time_s: Some(0), ..Default::default() }).unwrap();
+    assert!(std::fs::read_to_string(&path).unwrap().contains("\nFILE_NAME('',"));
+}
+
+#[test]
 fn bad_files_name_the_line_and_entity() {
     let good = to_string(&[sample_alignment()], &WriteOptions { unix_time_s: Some(0), ..Default::default() })
         .unwrap();

@@ -27,19 +27,16 @@ pub struct WriteOptions {
     /// Unix time of the header's time stamp (UTC); `None`: `SOURCE_DATE_EPOCH` if
     /// set, else now.
     pub unix_time_s: Option<i64>,
+    /// The header's `FILE_NAME` name, e.g. `drive-1.ifc`; `None`: empty. Never taken
+    /// from the path written to, which may be a staged temporary
+    /// (`.drive-1.ifc.<pid>.staged`) and would make the file differ from run to run.
+    pub file_name: Option<String>,
 }
 
 /// Writes the alignments to `path` atomically (temporary file, then rename).
 pub fn write_file(path: impl AsRef<Path>, alignments: &[Alignment], options: &WriteOptions) -> Result<()> {
-    let path = path.as_ref();
-    let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
-    let text = to_string_named(alignments, options, &name)?;
-    trasse_core::atomic::write_bytes_atomically(path, text.as_bytes())
-}
-
-/// The IFC 4.3 file of the alignments.
-pub fn to_string(alignments: &[Alignment], options: &WriteOptions) -> Result<String> {
-    to_string_named(alignments, options, "")
+    let text = to_string(alignments, options)?;
+    trasse_core::atomic::write_bytes_atomically(path.as_ref(), text.as_bytes())
 }
 
 /// The false origin subtracted from grid coordinates (and restored by the
@@ -144,7 +141,8 @@ fn transition(a: &Element, b: Option<&Element>) -> &'static str {
     }
 }
 
-fn to_string_named(alignments: &[Alignment], options: &WriteOptions, file_name: &str) -> Result<String> {
+/// The IFC 4.3 file of the alignments.
+pub fn to_string(alignments: &[Alignment], options: &WriteOptions) -> Result<String> {
     if alignments.is_empty() {
         return Err(Error::invalid("IFC export", "no alignment to write"));
     }
@@ -265,6 +263,7 @@ fn to_string_named(alignments: &[Alignment], options: &WriteOptions, file_name: 
         options.unix_time_s.unwrap_or_else(trasse_core::calendar::source_date_epoch_or_now),
     );
     let app = format!("trasse {}", env!("CARGO_PKG_VERSION"));
+    let file_name = options.file_name.as_deref().unwrap_or("");
     Ok(c.w.finish(file_name, &format!("{date}T{time}"), &app, IFC_SCHEMA))
 }
 
