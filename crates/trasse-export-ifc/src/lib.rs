@@ -91,6 +91,7 @@ impl Exporter for IfcExporter {
             project_name: Some(input.drive_id.to_owned()),
             unix_time_s: None,
             file_name: Some(format!("{}.ifc", trasse_core::naming::file_stem(input.drive_id))),
+            height_datum: input.height_datum(),
         };
         write_file(path, input.alignments, &options)
     }

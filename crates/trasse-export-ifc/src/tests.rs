@@ -166,6 +166,37 @@ fn exporter_writes_atomically_and_names_itself() {
 }
 
 #[test]
+fn projected_crs_names_the_vertical_datum_of_the_heights() {
+    use trasse_core::HeightDatum::*;
+    let a = sample_alignment();
+    for (datum, written) in [
+        (OrthometricEgm96, "'EGM96 geoid'"),
+        (Orthometric, "'geoid of the GNSS receiver'"),
+        (Ellipsoidal, "'WGS 84 ellipsoid'"),
+        (Unknown, "$"),
+    ] {
+        let options = WriteOptions { unix_time_s: Some(0), height_datum: datum, ..Default::default() };
+        let text = to_string(std::slice::from_ref(&a), &options).unwrap();
+        let crs = text.lines().find(|l| l.contains("=IFCPROJECTEDCRS(")).unwrap();
+        assert!(crs.contains(&format!("('EPSG:25832',$,$,{written},$,$,#")), "{datum:?}: {crs}");
+    }
+    // The exporter takes it from the trajectory.
+    let traj =
+        trasse_core::Trajectory { crs: None, gps_week: None, height_datum: OrthometricEgm96, epochs: vec![] };
+    let input = ExportInput {
+        drive_id: "d",
+        alignments: std::slice::from_ref(&a),
+        trajectory: Some(&traj),
+        curvature: &[],
+        crs: None,
+        drive: None,
+    };
+    let dir = tempfile::tempdir().unwrap();
+    IfcExporter.export(&input, &dir.path().join("d.ifc")).unwrap();
+    assert!(std::fs::read_to_string(dir.path().join("d.ifc")).unwrap().contains(",$,$,'EGM96 geoid',"));
+}
+
+#[test]
 fn header_names_the_drive_file_not_the_staged_path() {
     let a = sample_alignment();
     let dir = tempfile::tempdir().unwrap();

@@ -31,6 +31,20 @@ pub struct WriteOptions {
     /// from the path written to, which may be a staged temporary
     /// (`.drive-1.ifc.<pid>.staged`) and would make the file differ from run to run.
     pub file_name: Option<String>,
+    /// What the profile's heights are above, written as `IfcProjectedCRS.VerticalDatum`
+    /// ([`vertical_datum`]); `Unknown`: `$`.
+    pub height_datum: trasse_core::HeightDatum,
+}
+
+/// The `IfcProjectedCRS.VerticalDatum` (an `IfcIdentifier`) of a height datum; `None`
+/// when the source did not state it.
+pub fn vertical_datum(d: trasse_core::HeightDatum) -> Option<&'static str> {
+    match d {
+        trasse_core::HeightDatum::Ellipsoidal => Some("WGS 84 ellipsoid"),
+        trasse_core::HeightDatum::Orthometric => Some("geoid of the GNSS receiver"),
+        trasse_core::HeightDatum::OrthometricEgm96 => Some("EGM96 geoid"),
+        trasse_core::HeightDatum::Unknown => None,
+    }
 }
 
 /// Writes the alignments to `path` atomically (temporary file, then rename).
@@ -229,7 +243,7 @@ pub fn to_string(alignments: &[Alignment], options: &WriteOptions) -> Result<Str
                 Value::str(crs),
                 Value::Null,
                 Value::Null,
-                Value::Null,
+                vertical_datum(options.height_datum).map_or(Value::Null, Value::str),
                 Value::Null,
                 Value::Null,
                 Value::Ref(metre),

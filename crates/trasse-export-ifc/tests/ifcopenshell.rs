@@ -43,7 +43,14 @@ fn python() -> Option<String> {
 fn check(python: &str, alignments: &[Alignment], dir: &Path, stem: &str) {
     let ifc = dir.join(format!("{stem}.ifc"));
     let points = dir.join(format!("{stem}.csv"));
-    write_file(&ifc, alignments, &WriteOptions::default()).unwrap();
+    // With a vertical datum and a header file name, as the exporter writes them.
+    let options = WriteOptions {
+        height_datum: trasse_core::HeightDatum::OrthometricEgm96,
+        file_name: Some(format!("{stem}.ifc")),
+        ..WriteOptions::default()
+    };
+    write_file(&ifc, alignments, &options).unwrap();
+    assert!(std::fs::read_to_string(&ifc).unwrap().contains(",$,$,'EGM96 geoid',"));
     std::fs::write(&points, check_points_csv(alignments, 10.0)).unwrap();
     let script = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/ifc_check.py");
     let out = Command::new(python).arg(&script).arg(&ifc).arg(&points).output().unwrap();
