@@ -398,3 +398,42 @@ fn damaged_files_give_errors_not_panics() {
     let e = read_str_with_report(&good[..good.len() / 2], Some(std::path::Path::new("cut.ifc"))).unwrap_err();
     assert!(e.to_string().starts_with("cut.ifc:"), "{e}");
 }
+
+#[test]
+fn unwritable_models_are_refused_before_any_inf_or_nan() {
+    let options = WriteOptions { unix_time_s: Some(0), ..Default::default() };
+    let refused = |edit: &dyn Fn(&mut Alignment)| {
+        let mut a = sample_alignment();
+        edit(&mut a);
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("x.ifc");
+        let e = write_file(&path, &[a], &options).unwrap_err().to_string();
+        assert!(!path.exists(), "{e}");
+        e
+    };
+    // Zero and negative lengths (the old local check let them through: NaN clothoid
+    // constants, zero-length arcs).
+    let e = refused(&|a| a.elements[1].length_m = 0.0);
+    assert!(e.contains("element 2") && e.contains("non-positive length"), "{e}");
+    let e = refused(&|a| a.elements[0].length_m = -5.0);
+    assert!(e.contains("element 1") && e.contains("non-positive length"), "{e}");
+    let e = refused(&|a| a.elements[3].curvature_end_per_m = f64::NAN);
+    assert!(e.contains("element 4") && e.contains("non-finite"), "{e}");
+    // κ = 0 arc: an IfcCircle of radius inf.
+    let e = refused(&|a| {
+        a.elements[2].curvature_start_per_m = 0.0;
+        a.elements[2].curvature_end_per_m = 0.0;
+    });
+    assert!(e.contains("\"A1 'Süd'\" element 3") && e.contains("arc of curvature 0"), "{e}");
+    // Clothoid with constant curvature: IfcClothoid constant inf, start NaN.
+    let e = refused(&|a| a.elements[1].curvature_end_per_m = 0.0);
+    assert!(e.contains("element 2") && e.contains("curvature does not change"), "{e}");
+    // A profile edited past its checks (two PVIs at one station: an infinite grade).
+    let e = refused(&|a| a.profile.as_mut().unwrap().pvis[1].station_m = 1000.0);
+    assert!(e.contains("PVI 2 is not after PVI 1"), "{e}");
+    let e = refused(&|a| a.sta_start_m = f64::INFINITY);
+    assert!(e.contains("non-finite start station"), "{e}");
+    // What is refused is nowhere written as a number IFC cannot read.
+    let text = to_string(&[sample_alignment()], &options).unwrap();
+    assert!(!text.contains("inf") && !text.contains("NaN"));
+}

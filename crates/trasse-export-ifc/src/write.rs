@@ -65,6 +65,35 @@ pub fn false_origin(alignments: &[Alignment], crs: Option<&str>) -> (f64, f64) {
     }
 }
 
+/// What the IFC writer needs of an alignment: the core model's writer checks
+/// ([`Alignment::check_writable`]: elements, finite numbers, positive lengths), a
+/// profile that passes [`trasse_core::Profile::new`], and parent curves IFC can
+/// express: an arc needs a non-zero curvature (an `IfcCircle` of finite radius) and a
+/// clothoid a changing one (a finite `IfcClothoid` constant), else the file would hold
+/// `inf.` or `NaN.`.
+fn check_writable(a: &Alignment) -> Result<()> {
+    a.check_writable()?;
+    for (i, e) in a.elements.iter().enumerate() {
+        let why = match e.kind {
+            ElementKind::Arc if e.curvature_start_per_m == 0.0 => {
+                "an arc of curvature 0 (infinite radius) has no IfcCircle; it is a line"
+            }
+            ElementKind::Clothoid
+                if !(e.curvature_rate_per_m2().is_finite() && e.curvature_rate_per_m2() != 0.0) =>
+            {
+                "a clothoid whose curvature does not change has no IfcClothoid; it is a line or an arc"
+            }
+            _ => continue,
+        };
+        return Err(Error::invalid(format!("IFC export of alignment \"{}\" element {}", a.name, i + 1), why));
+    }
+    if let Some(profile) = &a.profile {
+        trasse_core::Profile::new(profile.pvis.clone())
+            .map_err(|e| Error::invalid(format!("IFC export of alignment \"{}\"", a.name), e.to_string()))?;
+    }
+    Ok(())
+}
+
 /// IFC direction (counter-clockwise from the x axis = east) of an azimuth.
 pub(crate) fn ifc_direction_rad(azimuth_rad: f64) -> f64 {
     wrap_pi(FRAC_PI_2 - azimuth_rad)
@@ -161,24 +190,7 @@ pub fn to_string(alignments: &[Alignment], options: &WriteOptions) -> Result<Str
         return Err(Error::invalid("IFC export", "no alignment to write"));
     }
     for a in alignments {
-        if a.elements.is_empty() {
-            return Err(Error::invalid(
-                format!("IFC export of alignment \"{}\"", a.name),
-                "it has no elements",
-            ));
-        }
-        let finite = a.elements.iter().all(|e| {
-            [e.start.easting_m, e.start.northing_m, e.start.heading_rad, e.length_m, e.curvature_start_per_m]
-                .iter()
-                .chain([&e.curvature_end_per_m])
-                .all(|v| v.is_finite())
-        });
-        if !finite || !a.sta_start_m.is_finite() {
-            return Err(Error::invalid(
-                format!("IFC export of alignment \"{}\"", a.name),
-                "non-finite values",
-            ));
-        }
+        check_writable(a)?;
     }
     let crs = options.crs.clone().or_else(|| alignments.iter().find_map(|a| a.crs.clone()));
     let project_name = options.project_name.clone().unwrap_or_else(|| "trasse".into());
