@@ -85,6 +85,13 @@ impl Exporter for IfcExporter {
     fn extension(&self) -> &'static str {
         "ifc"
     }
+    /// Refuses an unknown or non-projected CRS before any file is written.
+    fn check(&self, input: &ExportInput<'_>, _path: &Path) -> Result<()> {
+        if let Some(name) = input.crs_name() {
+            trasse_core::crs::Crs::parse(name)?;
+        }
+        Ok(())
+    }
     fn export(&self, input: &ExportInput<'_>, path: &Path) -> Result<()> {
         let options = WriteOptions {
             crs: input.crs_name().map(str::to_owned),

@@ -437,3 +437,42 @@ fn unwritable_models_are_refused_before_any_inf_or_nan() {
     let text = to_string(&[sample_alignment()], &options).unwrap();
     assert!(!text.contains("inf") && !text.contains("NaN"));
 }
+
+#[test]
+fn unparseable_crs_is_refused_before_writing() {
+    let a = sample_alignment();
+    let write = |crs: &str| {
+        let options = WriteOptions { crs: Some(crs.into()), unix_time_s: Some(0), ..Default::default() };
+        to_string(std::slice::from_ref(&a), &options).map_err(|e| e.to_string())
+    };
+    assert!(write("25832").unwrap().contains("=IFCPROJECTEDCRS('EPSG:25832',"));
+    for (crs, why) in [
+        ("UTM32", "CRS UTM32: expected an EPSG code such as EPSG:25832"),
+        ("EPSG:99999", "CRS EPSG:99999: unknown"),
+        ("EPSG:4326", "CRS EPSG:4326: is not a projected CRS"),
+    ] {
+        let e = write(crs).unwrap_err();
+        assert!(e.starts_with(why), "{crs}: {e}");
+    }
+    // An alignment's own CRS is checked too.
+    let mut bad = a.clone();
+    bad.crs = Some("GK3".into());
+    let e = to_string(&[bad], &WriteOptions::default()).unwrap_err().to_string();
+    assert!(e.starts_with("CRS GK3: expected an EPSG code"), "{e}");
+    // The exporter refuses in `check`, before the pipeline writes anything.
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("d.ifc");
+    let input = ExportInput {
+        drive_id: "d",
+        alignments: std::slice::from_ref(&a),
+        trajectory: None,
+        curvature: &[],
+        crs: Some("EPSG:0"),
+        drive: None,
+    };
+    let e = IfcExporter.check(&input, &path).unwrap_err().to_string();
+    assert!(e.starts_with("CRS EPSG:"), "{e}");
+    assert!(IfcExporter.export(&input, &path).is_err() && !path.exists());
+    IfcExporter.check(&ExportInput { crs: Some("EPSG:25833"), ..input }, &path).unwrap();
+    IfcExporter.check(&ExportInput { crs: None, ..input }, &path).unwrap();
+}

@@ -53,6 +53,17 @@ pub fn write_file(path: impl AsRef<Path>, alignments: &[Alignment], options: &Wr
     trasse_core::atomic::write_bytes_atomically(path.as_ref(), text.as_bytes())
 }
 
+/// The CRS to write: the options', else the first alignment's, checked and named by
+/// [`trasse_core::crs::Crs::parse`] (`25832` is written `EPSG:25832`); an unknown or
+/// non-projected CRS is an error, as in the OpenDRIVE writer, not a name a reader
+/// cannot place.
+pub(crate) fn crs_name(alignments: &[Alignment], options: &WriteOptions) -> Result<Option<String>> {
+    match options.crs.as_deref().or_else(|| alignments.iter().find_map(|a| a.crs.as_deref())) {
+        Some(name) => Ok(Some(trasse_core::crs::Crs::parse(name)?.name())),
+        None => Ok(None),
+    }
+}
+
 /// The false origin subtracted from grid coordinates (and restored by the
 /// `IfcMapConversion`): the first alignment's start rounded to whole kilometres, so
 /// that coordinates in the file stay small for viewers computing in single precision.
@@ -192,7 +203,7 @@ pub fn to_string(alignments: &[Alignment], options: &WriteOptions) -> Result<Str
     for a in alignments {
         check_writable(a)?;
     }
-    let crs = options.crs.clone().or_else(|| alignments.iter().find_map(|a| a.crs.clone()));
+    let crs = crs_name(alignments, options)?;
     let project_name = options.project_name.clone().unwrap_or_else(|| "trasse".into());
     let origin = false_origin(alignments, crs.as_deref());
     let mut c = Ctx { w: StepWriter::new(), guids: Guids::new(&project_name), origin };
