@@ -17,7 +17,7 @@
 //!   their `IfcAlignmentSegment`, read back by the reader;
 //! - with a CRS, an `IfcProjectedCRS` (`Name` = `EPSG:25832`, …) and an
 //!   `IfcMapConversion` from the model context: coordinates in the file are grid
-//!   coordinates minus a false origin ([`write::false_origin`]: the first start point
+//!   coordinates minus a false origin (the first start point
 //!   rounded to whole kilometres), which the map conversion's `Eastings`/`Northings`
 //!   add back.
 //!
@@ -57,18 +57,18 @@
 
 mod guid;
 mod read;
-pub mod step;
-pub mod write;
+mod step;
+mod write;
 
 pub use read::{read_file, read_file_with_report, read_str_with_report, ReadReport};
-pub use write::{check_points_csv, to_string, write_file, WriteOptions, IFC_SCHEMA};
+pub use write::{check_points_csv, quality_names, to_string, write_file, WriteOptions, IFC_SCHEMA};
 
 use std::path::Path;
 use trasse_core::registry::{ExportInput, Exporter};
 use trasse_core::Result;
 
 /// Name of the property set with the fit quality of a recovered element (names in
-/// [`write::quality_names`]; not `Pset_`, which is buildingSMART's).
+/// [`quality_names`]; not `Pset_`, which is buildingSMART's).
 pub const QUALITY_PSET: &str = "trasse_Quality";
 
 /// The IFC 4.3 exporter of the registry (`ifc`, `ID.ifc`).

@@ -32,7 +32,7 @@ pub struct WriteOptions {
     /// (`.drive-1.ifc.<pid>.staged`) and would make the file differ from run to run.
     pub file_name: Option<String>,
     /// What the profile's heights are above, written as `IfcProjectedCRS.VerticalDatum`
-    /// ([`vertical_datum`]); `Unknown`: `$`.
+    /// (`EGM96 geoid`, `geoid of the GNSS receiver`, `WGS 84 ellipsoid`); `Unknown`: `$`.
     pub height_datum: trasse_core::HeightDatum,
 }
 
