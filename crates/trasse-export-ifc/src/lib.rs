@@ -17,7 +17,7 @@
 //!   their `IfcAlignmentSegment`, read back by the reader;
 //! - with a CRS, an `IfcProjectedCRS` (`Name` = `EPSG:25832`, …) and an
 //!   `IfcMapConversion` from the model context: coordinates in the file are grid
-//!   coordinates minus a false origin ([`write::false_origin`]: the first start point
+//!   coordinates minus a false origin (the first start point
 //!   rounded to whole kilometres), which the map conversion's `Eastings`/`Northings`
 //!   add back.
 //!
@@ -57,18 +57,18 @@
 
 mod guid;
 mod read;
-pub mod step;
-pub mod write;
+mod step;
+mod write;
 
 pub use read::{read_file, read_file_with_report, read_str_with_report, ReadReport};
-pub use write::{check_points_csv, to_string, write_file, WriteOptions, IFC_SCHEMA};
+pub use write::{check_points_csv, quality_names, to_string, write_file, WriteOptions, IFC_SCHEMA};
 
 use std::path::Path;
 use trasse_core::registry::{ExportInput, Exporter};
 use trasse_core::Result;
 
 /// Name of the property set with the fit quality of a recovered element (names in
-/// [`write::quality_names`]; not `Pset_`, which is buildingSMART's).
+/// [`quality_names`]; not `Pset_`, which is buildingSMART's).
 pub const QUALITY_PSET: &str = "trasse_Quality";
 
 /// The IFC 4.3 exporter of the registry (`ifc`, `ID.ifc`).
@@ -85,11 +85,20 @@ impl Exporter for IfcExporter {
     fn extension(&self) -> &'static str {
         "ifc"
     }
+    /// Refuses an unknown or non-projected CRS before any file is written.
+    fn check(&self, input: &ExportInput<'_>, _path: &Path) -> Result<()> {
+        if let Some(name) = input.crs_name() {
+            trasse_core::crs::Crs::parse(name)?;
+        }
+        Ok(())
+    }
     fn export(&self, input: &ExportInput<'_>, path: &Path) -> Result<()> {
         let options = WriteOptions {
             crs: input.crs_name().map(str::to_owned),
             project_name: Some(input.drive_id.to_owned()),
             unix_time_s: None,
+            file_name: Some(format!("{}.ifc", trasse_core::naming::file_stem(input.drive_id))),
+            height_datum: input.height_datum(),
         };
         write_file(path, input.alignments, &options)
     }

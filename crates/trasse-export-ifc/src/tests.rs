@@ -166,6 +166,66 @@ fn exporter_writes_atomically_and_names_itself() {
 }
 
 #[test]
+fn projected_crs_names_the_vertical_datum_of_the_heights() {
+    use trasse_core::HeightDatum::*;
+    let a = sample_alignment();
+    for (datum, written) in [
+        (OrthometricEgm96, "'EGM96 geoid'"),
+        (Orthometric, "'geoid of the GNSS receiver'"),
+        (Ellipsoidal, "'WGS 84 ellipsoid'"),
+        (Unknown, "$"),
+    ] {
+        let options = WriteOptions { unix_time_s: Some(0), height_datum: datum, ..Default::default() };
+        let text = to_string(std::slice::from_ref(&a), &options).unwrap();
+        let crs = text.lines().find(|l| l.contains("=IFCPROJECTEDCRS(")).unwrap();
+        assert!(crs.contains(&format!("('EPSG:25832',$,$,{written},$,$,#")), "{datum:?}: {crs}");
+    }
+    // The exporter takes it from the trajectory.
+    let traj =
+        trasse_core::Trajectory { crs: None, gps_week: None, height_datum: OrthometricEgm96, epochs: vec![] };
+    let input = ExportInput {
+        drive_id: "d",
+        alignments: std::slice::from_ref(&a),
+        trajectory: Some(&traj),
+        curvature: &[],
+        crs: None,
+        drive: None,
+    };
+    let dir = tempfile::tempdir().unwrap();
+    IfcExporter.export(&input, &dir.path().join("d.ifc")).unwrap();
+    assert!(std::fs::read_to_string(dir.path().join("d.ifc")).unwrap().contains(",$,$,'EGM96 geoid',"));
+}
+
+#[test]
+fn header_names_the_drive_file_not_the_staged_path() {
+    let a = sample_alignment();
+    let dir = tempfile::tempdir().unwrap();
+    for (id, expected) in [("A9-north", "A9-north.ifc"), ("a/b", "a_b-")] {
+        // The pipeline writes to a hidden staged temporary and renames it afterwards.
+        let staged = dir.path().join(".x.ifc.123.staged");
+        let input = ExportInput {
+            drive_id: id,
+            alignments: std::slice::from_ref(&a),
+            trajectory: None,
+            curvature: &[],
+            crs: None,
+            drive: None,
+        };
+        IfcExporter.export(&input, &staged).unwrap();
+        let text = std::fs::read_to_string(&staged).unwrap();
+        let header = text.lines().find(|l| l.starts_with("FILE_NAME(")).unwrap();
+        let name = format!("{}.ifc", trasse_core::naming::file_stem(id));
+        assert!(name.starts_with(expected), "{name}");
+        assert!(header.starts_with(&format!("FILE_NAME('{name}',")), "{header}");
+        assert!(!header.contains("staged") && !header.contains("123"), "{header}");
+    }
+    // Without a name (library use) the header's name is empty, whatever the path.
+    let path = dir.path().join(".y.ifc.456.staged");
+    write_file(&path, &[a], &WriteOptions { unix_time_s: Some(0), ..Default::default() }).unwrap();
+    assert!(std::fs::read_to_string(&path).unwrap().contains("\nFILE_NAME('',"));
+}
+
+#[test]
 fn bad_files_name_the_line_and_entity() {
     let good = to_string(&[sample_alignment()], &WriteOptions { unix_time_s: Some(0), ..Default::default() })
         .unwrap();
@@ -337,4 +397,82 @@ fn damaged_files_give_errors_not_panics() {
     // A truncated file is an error naming the line where it stops.
     let e = read_str_with_report(&good[..good.len() / 2], Some(std::path::Path::new("cut.ifc"))).unwrap_err();
     assert!(e.to_string().starts_with("cut.ifc:"), "{e}");
+}
+
+#[test]
+fn unwritable_models_are_refused_before_any_inf_or_nan() {
+    let options = WriteOptions { unix_time_s: Some(0), ..Default::default() };
+    let refused = |edit: &dyn Fn(&mut Alignment)| {
+        let mut a = sample_alignment();
+        edit(&mut a);
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("x.ifc");
+        let e = write_file(&path, &[a], &options).unwrap_err().to_string();
+        assert!(!path.exists(), "{e}");
+        e
+    };
+    // Zero and negative lengths (the old local check let them through: NaN clothoid
+    // constants, zero-length arcs).
+    let e = refused(&|a| a.elements[1].length_m = 0.0);
+    assert!(e.contains("element 2") && e.contains("non-positive length"), "{e}");
+    let e = refused(&|a| a.elements[0].length_m = -5.0);
+    assert!(e.contains("element 1") && e.contains("non-positive length"), "{e}");
+    let e = refused(&|a| a.elements[3].curvature_end_per_m = f64::NAN);
+    assert!(e.contains("element 4") && e.contains("non-finite"), "{e}");
+    // κ = 0 arc: an IfcCircle of radius inf.
+    let e = refused(&|a| {
+        a.elements[2].curvature_start_per_m = 0.0;
+        a.elements[2].curvature_end_per_m = 0.0;
+    });
+    assert!(e.contains("\"A1 'Süd'\" element 3") && e.contains("arc of curvature 0"), "{e}");
+    // Clothoid with constant curvature: IfcClothoid constant inf, start NaN.
+    let e = refused(&|a| a.elements[1].curvature_end_per_m = 0.0);
+    assert!(e.contains("element 2") && e.contains("curvature does not change"), "{e}");
+    // A profile edited past its checks (two PVIs at one station: an infinite grade).
+    let e = refused(&|a| a.profile.as_mut().unwrap().pvis[1].station_m = 1000.0);
+    assert!(e.contains("PVI 2 is not after PVI 1"), "{e}");
+    let e = refused(&|a| a.sta_start_m = f64::INFINITY);
+    assert!(e.contains("non-finite start station"), "{e}");
+    // What is refused is nowhere written as a number IFC cannot read.
+    let text = to_string(&[sample_alignment()], &options).unwrap();
+    assert!(!text.contains("inf") && !text.contains("NaN"));
+}
+
+#[test]
+fn unparseable_crs_is_refused_before_writing() {
+    let a = sample_alignment();
+    let write = |crs: &str| {
+        let options = WriteOptions { crs: Some(crs.into()), unix_time_s: Some(0), ..Default::default() };
+        to_string(std::slice::from_ref(&a), &options).map_err(|e| e.to_string())
+    };
+    assert!(write("25832").unwrap().contains("=IFCPROJECTEDCRS('EPSG:25832',"));
+    for (crs, why) in [
+        ("UTM32", "CRS UTM32: expected an EPSG code such as EPSG:25832"),
+        ("EPSG:99999", "CRS EPSG:99999: unknown"),
+        ("EPSG:4326", "CRS EPSG:4326: is not a projected CRS"),
+    ] {
+        let e = write(crs).unwrap_err();
+        assert!(e.starts_with(why), "{crs}: {e}");
+    }
+    // An alignment's own CRS is checked too.
+    let mut bad = a.clone();
+    bad.crs = Some("GK3".into());
+    let e = to_string(&[bad], &WriteOptions::default()).unwrap_err().to_string();
+    assert!(e.starts_with("CRS GK3: expected an EPSG code"), "{e}");
+    // The exporter refuses in `check`, before the pipeline writes anything.
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("d.ifc");
+    let input = ExportInput {
+        drive_id: "d",
+        alignments: std::slice::from_ref(&a),
+        trajectory: None,
+        curvature: &[],
+        crs: Some("EPSG:0"),
+        drive: None,
+    };
+    let e = IfcExporter.check(&input, &path).unwrap_err().to_string();
+    assert!(e.starts_with("CRS EPSG:"), "{e}");
+    assert!(IfcExporter.export(&input, &path).is_err() && !path.exists());
+    IfcExporter.check(&ExportInput { crs: Some("EPSG:25833"), ..input }, &path).unwrap();
+    IfcExporter.check(&ExportInput { crs: None, ..input }, &path).unwrap();
 }

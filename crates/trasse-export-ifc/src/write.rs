@@ -27,19 +27,41 @@ pub struct WriteOptions {
     /// Unix time of the header's time stamp (UTC); `None`: `SOURCE_DATE_EPOCH` if
     /// set, else now.
     pub unix_time_s: Option<i64>,
+    /// The header's `FILE_NAME` name, e.g. `drive-1.ifc`; `None`: empty. Never taken
+    /// from the path written to, which may be a staged temporary
+    /// (`.drive-1.ifc.<pid>.staged`) and would make the file differ from run to run.
+    pub file_name: Option<String>,
+    /// What the profile's heights are above, written as `IfcProjectedCRS.VerticalDatum`
+    /// (`EGM96 geoid`, `geoid of the GNSS receiver`, `WGS 84 ellipsoid`); `Unknown`: `$`.
+    pub height_datum: trasse_core::HeightDatum,
+}
+
+/// The `IfcProjectedCRS.VerticalDatum` (an `IfcIdentifier`) of a height datum; `None`
+/// when the source did not state it.
+pub fn vertical_datum(d: trasse_core::HeightDatum) -> Option<&'static str> {
+    match d {
+        trasse_core::HeightDatum::Ellipsoidal => Some("WGS 84 ellipsoid"),
+        trasse_core::HeightDatum::Orthometric => Some("geoid of the GNSS receiver"),
+        trasse_core::HeightDatum::OrthometricEgm96 => Some("EGM96 geoid"),
+        trasse_core::HeightDatum::Unknown => None,
+    }
 }
 
 /// Writes the alignments to `path` atomically (temporary file, then rename).
 pub fn write_file(path: impl AsRef<Path>, alignments: &[Alignment], options: &WriteOptions) -> Result<()> {
-    let path = path.as_ref();
-    let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
-    let text = to_string_named(alignments, options, &name)?;
-    trasse_core::atomic::write_bytes_atomically(path, text.as_bytes())
+    let text = to_string(alignments, options)?;
+    trasse_core::atomic::write_bytes_atomically(path.as_ref(), text.as_bytes())
 }
 
-/// The IFC 4.3 file of the alignments.
-pub fn to_string(alignments: &[Alignment], options: &WriteOptions) -> Result<String> {
-    to_string_named(alignments, options, "")
+/// The CRS to write: the options', else the first alignment's, checked and named by
+/// [`trasse_core::crs::Crs::parse`] (`25832` is written `EPSG:25832`); an unknown or
+/// non-projected CRS is an error, as in the OpenDRIVE writer, not a name a reader
+/// cannot place.
+pub(crate) fn crs_name(alignments: &[Alignment], options: &WriteOptions) -> Result<Option<String>> {
+    match options.crs.as_deref().or_else(|| alignments.iter().find_map(|a| a.crs.as_deref())) {
+        Some(name) => Ok(Some(trasse_core::crs::Crs::parse(name)?.name())),
+        None => Ok(None),
+    }
 }
 
 /// The false origin subtracted from grid coordinates (and restored by the
@@ -52,6 +74,35 @@ pub fn false_origin(alignments: &[Alignment], crs: Option<&str>) -> (f64, f64) {
         }
         _ => (0.0, 0.0),
     }
+}
+
+/// What the IFC writer needs of an alignment: the core model's writer checks
+/// ([`Alignment::check_writable`]: elements, finite numbers, positive lengths), a
+/// profile that passes [`trasse_core::Profile::new`], and parent curves IFC can
+/// express: an arc needs a non-zero curvature (an `IfcCircle` of finite radius) and a
+/// clothoid a changing one (a finite `IfcClothoid` constant), else the file would hold
+/// `inf.` or `NaN.`.
+fn check_writable(a: &Alignment) -> Result<()> {
+    a.check_writable()?;
+    for (i, e) in a.elements.iter().enumerate() {
+        let why = match e.kind {
+            ElementKind::Arc if e.curvature_start_per_m == 0.0 => {
+                "an arc of curvature 0 (infinite radius) has no IfcCircle; it is a line"
+            }
+            ElementKind::Clothoid
+                if !(e.curvature_rate_per_m2().is_finite() && e.curvature_rate_per_m2() != 0.0) =>
+            {
+                "a clothoid whose curvature does not change has no IfcClothoid; it is a line or an arc"
+            }
+            _ => continue,
+        };
+        return Err(Error::invalid(format!("IFC export of alignment \"{}\" element {}", a.name, i + 1), why));
+    }
+    if let Some(profile) = &a.profile {
+        trasse_core::Profile::new(profile.pvis.clone())
+            .map_err(|e| Error::invalid(format!("IFC export of alignment \"{}\"", a.name), e.to_string()))?;
+    }
+    Ok(())
 }
 
 /// IFC direction (counter-clockwise from the x axis = east) of an azimuth.
@@ -144,31 +195,15 @@ fn transition(a: &Element, b: Option<&Element>) -> &'static str {
     }
 }
 
-fn to_string_named(alignments: &[Alignment], options: &WriteOptions, file_name: &str) -> Result<String> {
+/// The IFC 4.3 file of the alignments.
+pub fn to_string(alignments: &[Alignment], options: &WriteOptions) -> Result<String> {
     if alignments.is_empty() {
         return Err(Error::invalid("IFC export", "no alignment to write"));
     }
     for a in alignments {
-        if a.elements.is_empty() {
-            return Err(Error::invalid(
-                format!("IFC export of alignment \"{}\"", a.name),
-                "it has no elements",
-            ));
-        }
-        let finite = a.elements.iter().all(|e| {
-            [e.start.easting_m, e.start.northing_m, e.start.heading_rad, e.length_m, e.curvature_start_per_m]
-                .iter()
-                .chain([&e.curvature_end_per_m])
-                .all(|v| v.is_finite())
-        });
-        if !finite || !a.sta_start_m.is_finite() {
-            return Err(Error::invalid(
-                format!("IFC export of alignment \"{}\"", a.name),
-                "non-finite values",
-            ));
-        }
+        check_writable(a)?;
     }
-    let crs = options.crs.clone().or_else(|| alignments.iter().find_map(|a| a.crs.clone()));
+    let crs = crs_name(alignments, options)?;
     let project_name = options.project_name.clone().unwrap_or_else(|| "trasse".into());
     let origin = false_origin(alignments, crs.as_deref());
     let mut c = Ctx { w: StepWriter::new(), guids: Guids::new(&project_name), origin };
@@ -231,7 +266,7 @@ fn to_string_named(alignments: &[Alignment], options: &WriteOptions, file_name: 
                 Value::str(crs),
                 Value::Null,
                 Value::Null,
-                Value::Null,
+                vertical_datum(options.height_datum).map_or(Value::Null, Value::str),
                 Value::Null,
                 Value::Null,
                 Value::Ref(metre),
@@ -265,6 +300,7 @@ fn to_string_named(alignments: &[Alignment], options: &WriteOptions, file_name: 
         options.unix_time_s.unwrap_or_else(trasse_core::calendar::source_date_epoch_or_now),
     );
     let app = format!("trasse {}", env!("CARGO_PKG_VERSION"));
+    let file_name = options.file_name.as_deref().unwrap_or("");
     Ok(c.w.finish(file_name, &format!("{date}T{time}"), &app, IFC_SCHEMA))
 }
 
