@@ -23,6 +23,14 @@ pub fn wrap_pi(angle_rad: f64) -> f64 {
     }
 }
 
+/// The mathematical angle (counter-clockwise from the x axis = east, as IFC and
+/// OpenDRIVE state directions) of an azimuth (clockwise from north), unwrapped:
+/// `π/2 − azimuth`. The map is its own inverse, so it also turns such an angle back
+/// into an azimuth; callers wrap the result as their format wants.
+pub fn azimuth_to_math_angle(azimuth_rad: f64) -> f64 {
+    std::f64::consts::FRAC_PI_2 - azimuth_rad
+}
+
 /// Unit direction (dE, dN) of an azimuth clockwise from north.
 pub fn azimuth_to_unit(azimuth_rad: f64) -> (f64, f64) {
     let (s, c) = azimuth_rad.sin_cos();

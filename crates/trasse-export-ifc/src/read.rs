@@ -4,7 +4,6 @@
 
 use crate::step::{self, Entity, StepFile, Value};
 use std::collections::HashMap;
-use std::f64::consts::FRAC_PI_2;
 use std::path::{Path, PathBuf};
 use trasse_core::alignment::ElementQuality;
 use trasse_core::angle::normalize_azimuth;
@@ -350,7 +349,11 @@ impl<'a> Reader<'a> {
             }
             let (easting_m, northing_m) = map.grid(coords[0] * units.length_m, coords[1] * units.length_m);
             let direction = self.num(id, e, 3, "StartDirection")? * units.angle_rad + rotation;
-            let start = Pose::new(easting_m, northing_m, normalize_azimuth(FRAC_PI_2 - direction));
+            let start = Pose::new(
+                easting_m,
+                northing_m,
+                normalize_azimuth(trasse_core::angle::azimuth_to_math_angle(direction)),
+            );
             // IFC radii are signed (positive: counter-clockwise = left, as trasse's κ); 0 is ∞.
             let curvature = |r: f64| if r == 0.0 { 0.0 } else { 1.0 / (r * map.scale) };
             let k1 = curvature(self.num(id, e, 4, "StartRadiusOfCurvature")? * units.length_m);

@@ -5,7 +5,6 @@
 
 use crate::guid::Guids;
 use crate::step::{StepWriter, Value};
-use std::f64::consts::FRAC_PI_2;
 use std::path::Path;
 use trasse_core::alignment::ElementQuality;
 use trasse_core::alignment::VerticalKind;
@@ -107,7 +106,7 @@ fn check_writable(a: &Alignment) -> Result<()> {
 
 /// IFC direction (counter-clockwise from the x axis = east) of an azimuth.
 pub(crate) fn ifc_direction_rad(azimuth_rad: f64) -> f64 {
-    wrap_pi(FRAC_PI_2 - azimuth_rad)
+    wrap_pi(trasse_core::angle::azimuth_to_math_angle(azimuth_rad))
 }
 
 /// IFC signed radius (positive left, `0` = infinite) of a curvature.

@@ -5,7 +5,6 @@
 
 use quick_xml::events::{BytesStart, Event};
 use quick_xml::Reader;
-use std::f64::consts::FRAC_PI_2;
 use std::path::Path;
 use trasse_core::error::{Error, Location, Result};
 use trasse_core::{Alignment, Element, ElementKind, Pose};
@@ -209,7 +208,15 @@ pub fn read_str(text: &str, path: Option<&Path>) -> Result<XodrFile> {
                                 ))
                             }
                         };
-                        r.elements.push((s, Pose::new(x, y, FRAC_PI_2 - hdg), length, kind, k0, k1, offset));
+                        r.elements.push((
+                            s,
+                            Pose::new(x, y, trasse_core::angle::azimuth_to_math_angle(hdg)),
+                            length,
+                            kind,
+                            k0,
+                            k1,
+                            offset,
+                        ));
                     }
                     "elevation" => {
                         if let Some(r) = road.as_mut() {

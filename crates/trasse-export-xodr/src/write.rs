@@ -6,7 +6,6 @@
 
 use quick_xml::events::{BytesCData, BytesDecl, Event};
 use quick_xml::Writer;
-use std::f64::consts::{FRAC_PI_2, TAU};
 use std::io;
 use std::path::Path;
 use trasse_core::error::{Error, Result};
@@ -193,13 +192,7 @@ fn local_origin(bbox: &[f64; 4]) -> (f64, f64) {
 /// OpenDRIVE `hdg` (counter-clockwise from east) of a trasse azimuth (clockwise from
 /// north), in `[0, 2π)`.
 pub(crate) fn azimuth_to_hdg(azimuth_rad: f64) -> f64 {
-    let h = (FRAC_PI_2 - azimuth_rad).rem_euclid(TAU);
-    // rem_euclid can return TAU itself for tiny negative inputs.
-    if h >= TAU {
-        0.0
-    } else {
-        h
-    }
+    trasse_core::angle::normalize_azimuth(trasse_core::angle::azimuth_to_math_angle(azimuth_rad))
 }
 
 /// A number as `xs:double`: shortest round-trip decimal (never `-0`).
@@ -435,6 +428,7 @@ pub(crate) fn elevation_records(p: &Profile, sta_start_m: f64, length_m: f64) ->
 #[cfg(test)]
 mod tests {
     use super::*;
+    use std::f64::consts::{FRAC_PI_2, TAU};
     use trasse_core::Pvi;
 
     #[test]
