@@ -45,6 +45,7 @@
 #![allow(clippy::needless_range_loop)]
 
 pub mod arclength;
+mod autocorr;
 pub mod banded;
 pub mod chain;
 pub mod curvature;

@@ -8,7 +8,7 @@ use crate::curvature::{self, CurveSeries};
 use crate::fit::{covariances, fit, Eval, Points, Setup};
 use crate::resegment::{misfits, CellSegmentation};
 use crate::segment::{local_noise_sigma, noise_sigma, segment, Segment};
-use crate::select::{parameter_count, Evidence, Noise};
+use crate::select::{free_parameters, parameter_count, Evidence, Noise};
 use crate::simplify::{weakest_split, Cells};
 use crate::spline::{
     interpolate_not_a_knot, segment_lengths, smooth_pair, smooth_pair_interior, SmoothingChoice,
@@ -19,6 +19,7 @@ use trasse_core::registry::CurvatureSample;
 use trasse_core::{Alignment, Element, ElementKind, Error, Pose, Result};
 
 mod blocks;
+mod plausible;
 mod selection;
 use selection::SelectionContext;
 
@@ -499,9 +500,18 @@ fn settle_model(
 ) -> Fitted {
     flatten(&mut chain, line_below_kappa(opts, dr_prior));
     let setup = Setup::whole_chain(&chain, estimate_bias);
-    let out = fit(&mut chain, pts, idx, &mut feet, &setup, opts.max_iterations);
-    let params =
-        parameter_count(&chain) + 3 + usize::from(setup.free_bias) + usize::from(setup.free_start_kappa);
+    let mut out = fit(&mut chain, pts, idx, &mut feet, &setup, opts.max_iterations);
+    plausible::demote_insignificant(
+        (pts, idx),
+        opts,
+        &mut chain,
+        &mut feet,
+        &mut out,
+        estimate_bias,
+        dr_prior,
+    );
+    let setup = Setup::whole_chain(&chain, estimate_bias);
+    let params = free_parameters(&chain, &setup);
     let noise = noise_model(&chain, &out.eval, pts, &feet, idx, &setup);
     let inflation = noise.0.inflation;
     Fitted { chain, feet, out, setup, params, inflation, blocks: 1 }

@@ -46,6 +46,13 @@ pub fn parameter_count(chain: &Chain) -> usize {
     (0..chain.pieces.len()).map(|k| chain.controls(k)).sum()
 }
 
+/// Free parameters of a whole-chain fit: the pieces' controls
+/// ([`parameter_count`]), the start pose (E, N, θ), and the curvature bias and
+/// start curvature where `setup` frees them.
+pub fn free_parameters(chain: &Chain, setup: &Setup) -> usize {
+    parameter_count(chain) + 3 + usize::from(setup.free_bias) + usize::from(setup.free_start_kappa)
+}
+
 /// Prior weight (in units of `ln n`) in favour of merging two neighbours that no
 /// designer would have drawn apart: arcs of one direction whose radii differ by less
 /// than 5 %, or clothoids whose curvature rates differ by less than 20 % (compound

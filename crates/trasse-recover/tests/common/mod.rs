@@ -65,13 +65,51 @@ pub fn describe(a: &Alignment) -> String {
     a.elements
         .iter()
         .map(|e| {
+            // Signed radii (negative: a right turn), so that a clothoid through an
+            // inflection reads differently from one between two radii of one side.
             let r = if e.kind == trasse_core::ElementKind::Line {
                 String::new()
             } else {
-                format!(" R {:.1}→{:.1}", e.radius_start_m(), e.radius_end_m())
+                let signed = |k: f64| if k == 0.0 { f64::INFINITY } else { 1.0 / k };
+                format!(" R {:.1}→{:.1}", signed(e.curvature_start_per_m), signed(e.curvature_end_per_m))
             };
             format!("{} {:.1}{r}", e.kind.as_str(), e.length_m)
         })
         .collect::<Vec<_>>()
         .join(", ")
+}
+
+/// Gauss–Markov (AR(1)) noise sampled every `spacing_m`: `σ` stationary, correlation
+/// length `corr_m` (`ρ = exp(−spacing/corr)`), deterministic per seed.
+pub fn gauss_markov(n: usize, sigma_m: f64, corr_m: f64, spacing_m: f64, seed: u64) -> Vec<f64> {
+    use rand::SeedableRng;
+    use rand_distr::{Distribution, Normal};
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+    let rho = if corr_m > 0.0 { (-spacing_m / corr_m).exp() } else { 0.0 };
+    let drive = Normal::new(0.0, sigma_m * (1.0 - rho * rho).sqrt()).unwrap();
+    let mut x = Normal::new(0.0, sigma_m).unwrap().sample(&mut rng);
+    (0..n)
+        .map(|_| {
+            let v = x;
+            x = rho * x + drive.sample(&mut rng);
+            v
+        })
+        .collect()
+}
+
+/// A design sampled every `spacing_m` with independent Gauss–Markov noise
+/// ([`gauss_markov`]) on easting and northing: `(E, N)`.
+pub fn noisy_positions(
+    design: &Alignment,
+    spacing_m: f64,
+    sigma_m: f64,
+    corr_m: f64,
+    seed: u64,
+) -> (Vec<f64>, Vec<f64>) {
+    let s = design.sample(spacing_m);
+    let de = gauss_markov(s.len(), sigma_m, corr_m, spacing_m, 2 * seed);
+    let dn = gauss_markov(s.len(), sigma_m, corr_m, spacing_m, 2 * seed + 1);
+    let e = s.iter().zip(&de).map(|(p, d)| p.pose.easting_m + d).collect();
+    let n = s.iter().zip(&dn).map(|(p, d)| p.pose.northing_m + d).collect();
+    (e, n)
 }
