@@ -14,7 +14,9 @@ standard deviation of the radius (arc) or of the end radius (clothoid: of R = 1/
 at its end), m; sigmaLength_m = 1-sigma of the element length, m; sigmaPosition_m = 1-sigma \
 of the start point's horizontal position (root of the easting and northing variances), m; residualRms_m = RMS of the orthogonal \
 distances of the fitted trajectory points to the element, m; points = trajectory points fitted; \
-designCheck = verdict of the design-guideline check";
+designCheck = verdict of the design-guideline check; the sigmas are those of the least-squares fit under \
+the correlated noise its residuals show (scaled by their autocorrelation time), sigmaPosition_m at least the \
+trajectory's own stated sigma there";
 
 /// `Property@label`s of the quality feature, in writing order.
 pub mod labels {

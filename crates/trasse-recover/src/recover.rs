@@ -21,6 +21,7 @@ use trasse_core::{Alignment, Element, ElementKind, Error, Pose, Result};
 mod blocks;
 mod plausible;
 mod selection;
+mod uncertainty;
 use selection::SelectionContext;
 
 /// Input series, already in drive order.
@@ -770,12 +771,20 @@ fn finish(input: &Input, opts: &RecoverOptions, prep: &Prepared, fitted: Fitted)
     let dof = (out.eval.residuals as f64 - params as f64).max(1.0);
     let var0 = out.eval.cost / dof;
     let cov = covariances(&out.eval.stages, &setup);
+    let stated = input.sigma_m.is_some_and(|s| s.iter().any(|v| v.is_finite() && *v > 0.0));
+    // σ's under the correlated noise the residuals show (σ₀²·τ·(JᵀWJ)⁻¹), and
+    // absolute positions no better than the trajectory's own σ there.
+    let honest = uncertainty::Honest::new(c, stated, &chain, &feet, &out);
+    let sigma0 = var0.sqrt();
+    let var0 = var0 * honest.tau;
     let bias_est = bias_of(&chain);
     let mut xs = chain.clone().propagate();
     let mut elements = Vec::with_capacity(chain.pieces.len());
     // Geometry with the bias removed, from the fitted start pose.
     let mut pose = Pose::new(chain.start[0] + origin.0, chain.start[1] + origin.1, chain.start[2]);
+    let stations = chain.stations();
     for (k, p) in chain.pieces.iter().enumerate() {
+        let sta_k = stations[k];
         let law = chain.law(k, &xs[k]);
         let (k0, k1) = (law.k0, law.k_out);
         let el = make_element(pose, p.length_m, k0, k1, p.kind)?;
@@ -788,7 +797,9 @@ fn finish(input: &Input, opts: &RecoverOptions, prep: &Prepared, fitted: Fitted)
         let quality = ElementQuality {
             sigma_radius_m: (el.kind != ElementKind::Line && kk != 0.0).then(|| sig_k / (kk * kk)),
             sigma_length_m: Some(sig_l),
-            sigma_position_m: Some((cz[(0, 0)] + cz[(1, 1)]).max(0.0).sqrt() * var0.sqrt()),
+            sigma_position_m: Some(
+                honest.position_sigma_m((cz[(0, 0)] + cz[(1, 1)]).max(0.0).sqrt() * var0.sqrt(), sta_k),
+            ),
             residual_rms_m: (st.points > 0).then(|| (st.sum_sq_m2 / st.points as f64).sqrt()),
             points: Some(st.points as u64),
             design_check: None,
@@ -835,7 +846,7 @@ fn finish(input: &Input, opts: &RecoverOptions, prep: &Prepared, fitted: Fitted)
         curvature,
         heading_bias_per_m: estimate_bias.then_some((bias_est, sigma_bias)),
         residual_rms_m,
-        sigma0: var0.sqrt(),
+        sigma0,
         smoothing_lambda: obs.lambda,
         smoothing_bandwidth_m: obs.bandwidth_m,
         points_used: c.e.len(),

@@ -61,15 +61,25 @@ pub enum Rotation {
 }
 
 /// Fit quality and design check of one element, filled by recovery (all optional).
+///
+/// The σ's are 1σ (one standard deviation) of the recovered quantity under the noise
+/// the fit's residuals show: the least-squares covariance scaled by the a-posteriori
+/// variance factor and by the residuals' integrated autocorrelation time (correlated
+/// errors hold fewer independent observations than points). An error common to a
+/// whole stretch of the trajectory (a GNSS bias) leaves no residual and is not in
+/// them, except in the start position's σ, which is never below the trajectory's
+/// own stated σ there.
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 pub struct ElementQuality {
-    /// 1σ of the radius (arcs) or of the end radius (clothoids), m.
+    /// 1σ of the radius (arcs) or of the end radius (clothoids, `R = 1/κ` at the end), m.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub sigma_radius_m: Option<f64>,
     /// 1σ of the element length, m.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub sigma_length_m: Option<f64>,
-    /// 1σ of the element's start position, m.
+    /// 1σ of the element's start position (the tangent point), horizontal: the root
+    /// of the easting and northing variances, at least the trajectory's stated σ
+    /// averaged over one correlation length around it, m.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub sigma_position_m: Option<f64>,
     /// RMS of the position residuals of the points fitted to this element, m.

@@ -85,7 +85,11 @@ fn end_curvatures(chain: &Chain, k: usize, x_kappa: f64, cz: &SMatrix<f64, NZ, N
 }
 
 /// The simplifications the significance tests allow, least significant first.
-fn demotions(chain: &Chain, cov: &[SMatrix<f64, NZ, NZ>], scale: f64) -> Vec<Demotion> {
+///
+/// Pieces shorter than `min_element_m` are left alone (model selection removes
+/// them; their curvature is never significant), and an arc next to another arc
+/// stays curved: a tangent between two curves is no simpler design.
+fn demotions(chain: &Chain, cov: &[SMatrix<f64, NZ, NZ>], scale: f64, min_element_m: f64) -> Vec<Demotion> {
     let xs = chain.clone().propagate();
     let ends: Vec<[f64; 5]> = (0..chain.pieces.len())
         .map(|k| {
@@ -95,10 +99,16 @@ fn demotions(chain: &Chain, cov: &[SMatrix<f64, NZ, NZ>], scale: f64) -> Vec<Dem
         .collect();
     let z_of = |d: f64, var: f64| if var > 0.0 { d.abs() / var.sqrt() } else { f64::INFINITY };
     let mut out = vec![];
+    let is_arc =
+        |k: Option<usize>| k.and_then(|k| chain.pieces.get(k)).is_some_and(|p| p.kind == ElementKind::Arc);
     for (k, p) in chain.pieces.iter().enumerate() {
         let [k0, k1, v0, v1, c01] = ends[k];
+        if p.length_m < min_element_m {
+            continue;
+        }
         match p.kind {
             ElementKind::Line => {}
+            ElementKind::Arc if is_arc(k.checked_sub(1)) || is_arc(Some(k + 1)) => {}
             ElementKind::Arc => {
                 let z = z_of(k0, v0);
                 if z < SIGNIFICANCE_Z {
@@ -136,7 +146,11 @@ fn demotions(chain: &Chain, cov: &[SMatrix<f64, NZ, NZ>], scale: f64) -> Vec<Dem
         // Two arcs of one direction and one curvature: one arc. (Their covariance
         // across pieces is not at hand; ignoring it errs towards merging.)
         if let Some(q) = chain.pieces.get(k + 1) {
-            if p.kind == ElementKind::Arc && q.kind == ElementKind::Arc && k0 * ends[k + 1][0] > 0.0 {
+            if p.kind == ElementKind::Arc
+                && q.kind == ElementKind::Arc
+                && q.length_m >= min_element_m
+                && k0 * ends[k + 1][0] > 0.0
+            {
                 let z = z_of(k0 - ends[k + 1][0], v0 + ends[k + 1][2]);
                 if z < SIGNIFICANCE_Z {
                     let length_m = p.length_m + q.length_m;
@@ -171,7 +185,7 @@ pub(super) fn demote_insignificant(
         let setup = Setup::whole_chain(chain, estimate_bias);
         let (var0, tau) = noise_scale(chain, out, pts, feet, idx, &setup);
         let cov = covariances(&out.eval.stages, &setup);
-        let all = demotions(chain, &cov, var0 * tau);
+        let all = demotions(chain, &cov, var0 * tau, opts.min_element_m);
         if all.is_empty() {
             return;
         }
