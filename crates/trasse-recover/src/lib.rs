@@ -118,6 +118,10 @@ pub struct RecoverOptions {
     /// well above the radii designs use (RAS-L's largest recommended radii are a few
     /// kilometres) and below the curvature a straight's noise or drift shows.
     pub max_curve_radius_m: f64,
+    /// Smallest grade change a PVI of the vertical profile keeps, % (changes below
+    /// it, or below 3σ of the fitted grades, merge the PVI's grades). The default,
+    /// 0.1 %, is the finest step designs give grades in.
+    pub min_grade_change_percent: f64,
     /// Points per block on long tracks: a track of more points is recovered in
     /// overlapping blocks of about this many, joined and fitted once more as a whole,
     /// so that time grows linearly with its length (and blocks run in parallel). 0: never.
@@ -139,6 +143,7 @@ impl Default for RecoverOptions {
             max_iterations: 40,
             selection_passes: 8,
             max_curve_radius_m: 25_000.0,
+            min_grade_change_percent: 100.0 * profile::MIN_GRADE_CHANGE,
             block_points: 60_000,
         }
     }
@@ -173,6 +178,7 @@ impl RecoverOptions {
         within("stop_speed_mps", self.stop_speed_mps, 0.0, 10.0, " m/s")?;
         within("max_iterations", self.max_iterations as f64, 1.0, 10_000.0, "")?;
         within("max_curve_radius_m", self.max_curve_radius_m, 500.0, 1e7, " m")?;
+        within("min_grade_change_percent", self.min_grade_change_percent, 0.0, 5.0, " %")?;
         within("selection_passes", self.selection_passes as f64, 0.0, 1000.0, "")?;
         if self.block_points != 0 {
             within("block_points", self.block_points as f64, 1000.0, 1e9, " (or 0)")?;

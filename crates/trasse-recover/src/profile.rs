@@ -78,9 +78,25 @@ pub struct FittedProfile {
     pub residual_rms_m: f64,
 }
 
-/// Recovers a profile from heights `h` at stations `s` (sorted), weights `w = 1/σ²`.
+/// Smallest grade change a PVI keeps by default, as a fraction (0.1 %): below what a
+/// designer draws (RAS-L and AASHTO design grades in steps of 0.1 % or coarser), and
+/// above the 0.03–0.07 % that a van's height noise made PVIs change by.
+pub const MIN_GRADE_CHANGE: f64 = 0.001;
+
+/// Grade changes below this many σ are not significant (two-sided, 0.27 %).
+const GRADE_CHANGE_Z: f64 = 3.0;
+
+/// Recovers a profile from heights `h` at stations `s` (sorted), weights `w = 1/σ²`,
+/// with PVIs of grade changes below [`MIN_GRADE_CHANGE`] merged.
 /// `None` when there are too few finite heights (fewer than 10).
 pub fn fit_profile(s: &[f64], h: &[f64], w: &[f64]) -> Option<FittedProfile> {
+    fit_profile_with(s, h, w, MIN_GRADE_CHANGE)
+}
+
+/// [`fit_profile`] keeping only PVIs whose grade change is at least
+/// `min_grade_change` (a fraction) and significant (beyond 3σ of the fitted grades);
+/// the others are merged into one grade and the profile refitted.
+pub fn fit_profile_with(s: &[f64], h: &[f64], w: &[f64], min_grade_change: f64) -> Option<FittedProfile> {
     let keep: Vec<usize> = (0..s.len()).filter(|&i| h[i].is_finite() && s[i].is_finite()).collect();
     if keep.len() < 10 {
         return None;
@@ -168,7 +184,20 @@ pub fn fit_profile(s: &[f64], h: &[f64], w: &[f64]) -> Option<FittedProfile> {
     }
     p.push([st[st.len() - 1], z_at(grades[grades.len() - 1].2, st[st.len() - 1]), 0.0]);
     dedupe_and_clamp(&mut p);
-    let (rms, sig) = refine(&mut p, &st, &hs, &ws);
+    let (mut rms, mut sig) = refine(&mut p, &st, &hs, &ws);
+    // Merge PVIs whose grade change is below the minimum or not significant: the
+    // weakest of each neighbourhood per round, then refit.
+    for _ in 0..p.len() {
+        let weak = weak_pvis(&p, &sig, min_grade_change);
+        if weak.is_empty() {
+            break;
+        }
+        for &v in weak.iter().rev() {
+            p.remove(v);
+        }
+        dedupe_and_clamp(&mut p);
+        (rms, sig) = refine(&mut p, &st, &hs, &ws);
+    }
     let pvis = p
         .iter()
         .zip(sig)
@@ -180,6 +209,34 @@ pub fn fit_profile(s: &[f64], h: &[f64], w: &[f64]) -> Option<FittedProfile> {
         })
         .collect();
     Profile::new(pvis).ok().map(|profile| FittedProfile { profile, residual_rms_m: rms })
+}
+
+/// Interior PVIs (ascending) whose grade change `Δg` is below `min_grade_change` or
+/// below [`GRADE_CHANGE_Z`] of its σ (from the elevation σ's `sig`, correlations
+/// between them ignored), no two neighbours: of neighbours, the one of smaller
+/// `|Δg|`/threshold.
+fn weak_pvis(p: &[[f64; 3]], sig: &[f64], min_grade_change: f64) -> Vec<usize> {
+    let n = p.len();
+    let delta = |i: usize| p[i + 1][0] - p[i][0];
+    let grade = |i: usize| (p[i + 1][1] - p[i][1]) / delta(i);
+    let score = |v: usize| {
+        let dg = grade(v) - grade(v - 1);
+        let (a, b) = (1.0 / delta(v - 1), 1.0 / delta(v));
+        let s = |i: usize| if sig[i].is_finite() { sig[i] } else { 0.0 };
+        let var = (s(v + 1) * b).powi(2) + (s(v) * (a + b)).powi(2) + (s(v - 1) * a).powi(2);
+        dg.abs() / min_grade_change.max(GRADE_CHANGE_Z * var.sqrt()).max(1e-12)
+    };
+    let mut weak: Vec<(usize, f64)> =
+        (1..n.saturating_sub(1)).map(|v| (v, score(v))).filter(|c| c.1 < 1.0).collect();
+    weak.sort_by(|a, b| a.1.total_cmp(&b.1));
+    let mut taken: Vec<usize> = vec![];
+    for (v, _) in weak {
+        if taken.iter().all(|&t| t.abs_diff(v) > 1) {
+            taken.push(v);
+        }
+    }
+    taken.sort_unstable();
+    taken
 }
 
 fn fill_gaps(v: &mut [f64]) {
@@ -335,6 +392,21 @@ fn refine(p: &mut Vec<[f64; 3]>, s: &[f64], h: &[f64], w: &[f64]) -> (f64, Vec<f
     if wsum > 0.0 {
         rms = (cost / wsum).sqrt();
     }
+    // Correlated height errors hold fewer independent heights than points: the
+    // elevations' σ grow by √τ (see `crate::autocorr`).
+    let mut j = 0;
+    let residuals: Vec<f64> = s
+        .iter()
+        .enumerate()
+        .map(|(i, &x)| {
+            while j + 2 < p.len() && x >= p[j + 1][0] {
+                j += 1;
+            }
+            w[i].sqrt() * (h[i] - height_local(p, j, x))
+        })
+        .collect();
+    let tau = crate::autocorr::integrated_autocorrelation_time(&residuals);
+    sigmas.iter_mut().for_each(|v| *v *= tau.sqrt());
     (rms, sigmas)
 }
 
@@ -398,5 +470,57 @@ mod tests {
         assert!((p.k_value(1).unwrap() - 80.0).abs() < 2.0);
         assert!(fp.residual_rms_m < 0.025);
         assert!(p.pvis[1].sigma_elevation_m.unwrap() < 0.02);
+    }
+
+    #[test]
+    fn grade_changes_below_the_minimum_merge_a_real_one_stays() {
+        // +1.00 % → +1.05 % at 500 m → +1.00 % at 1000 m (changes of 0.05 %, far
+        // beyond their σ at 2 cm every metre, below any design), then −2 % from 1600 m
+        // with a 300 m curve.
+        use rand::SeedableRng;
+        use rand_distr::{Distribution, Normal};
+        let pvi = |s: f64, z: f64, l: f64| Pvi {
+            station_m: s,
+            elevation_m: z,
+            curve_length_m: l,
+            sigma_elevation_m: None,
+        };
+        let truth = Profile::new(vec![
+            pvi(0.0, 100.0, 0.0),
+            pvi(500.0, 105.0, 0.0),
+            pvi(1000.0, 110.25, 0.0),
+            pvi(1600.0, 116.25, 300.0),
+            pvi(2400.0, 100.25, 0.0),
+        ])
+        .unwrap();
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
+        let noise = Normal::new(0.0, 0.02).unwrap();
+        let s: Vec<f64> = (0..=2400).map(|i| i as f64).collect();
+        let h: Vec<f64> = s.iter().map(|&x| truth.evaluate(x).0 + noise.sample(&mut rng)).collect();
+        let w = vec![2500.0; s.len()];
+        let p = fit_profile(&s, &h, &w).unwrap().profile;
+        assert_eq!(p.pvis.len(), 3, "{p:?}");
+        assert!((p.pvis[1].station_m - 1600.0).abs() < 5.0, "{p:?}");
+        assert!((p.pvis[1].curve_length_m - 300.0).abs() < 15.0, "{p:?}");
+    }
+
+    #[test]
+    fn weak_pvis_are_those_below_the_minimum_or_their_sigma_not_two_neighbours() {
+        // Grade changes at PVIs 1, 2, 3: +0.05 %, −0.05 %, −3 %; σ 1 mm.
+        let p = [
+            [0.0, 100.0, 0.0],
+            [500.0, 105.0, 0.0],
+            [1000.0, 110.25, 0.0],
+            [1600.0, 116.25, 300.0],
+            [2400.0, 100.25, 0.0],
+        ];
+        let sig = [1e-3; 5];
+        // PVIs 1 and 2 are both weak; one per round (the other may not be once merged).
+        assert_eq!(weak_pvis(&p, &sig, MIN_GRADE_CHANGE).len(), 1);
+        assert!(weak_pvis(&p, &sig, 1e-4).is_empty());
+        // With σ 2 m a 0.05 % change over 500 m is not significant whatever the minimum.
+        assert_eq!(weak_pvis(&p, &[2.0; 5], 1e-4).len(), 1);
+        // The −3 % change stays even at σ 0.5 m (its 3σ: 0.3 %).
+        assert!(!weak_pvis(&p, &[0.5; 5], 1e-4).contains(&3));
     }
 }

@@ -818,7 +818,9 @@ fn finish(input: &Input, opts: &RecoverOptions, prep: &Prepared, fitted: Fitted)
     // Vertical profile on the recovered stationing.
     if c.h.iter().filter(|h| h.is_finite()).count() >= 10 {
         let sta: Vec<f64> = feet.iter().map(|f| f + opts.sta_start_m).collect();
-        if let Some(fp) = crate::profile::fit_profile(&sta, &c.h, &c.w) {
+        if let Some(fp) =
+            crate::profile::fit_profile_with(&sta, &c.h, &c.w, opts.min_grade_change_percent / 100.0)
+        {
             alignment.profile = Some(fp.profile);
         }
     }
