@@ -8,7 +8,7 @@ use crate::curvature::{self, CurveSeries};
 use crate::fit::{covariances, fit, Eval, Points, Setup};
 use crate::resegment::{misfits, CellSegmentation};
 use crate::segment::{local_noise_sigma, noise_sigma, segment, Segment};
-use crate::select::{free_parameters, parameter_count, Evidence, Noise};
+use crate::select::{free_parameters, Evidence, Noise};
 use crate::simplify::{weakest_split, Cells};
 use crate::spline::{
     interpolate_not_a_knot, segment_lengths, smooth_pair, smooth_pair_interior, SmoothingChoice,
@@ -882,7 +882,7 @@ fn noise_model(
     idx: &[usize],
     setup: &Setup,
 ) -> (Noise, f64) {
-    let params = parameter_count(chain) + 3 + usize::from(setup.free_bias);
+    let params = free_parameters(chain, setup);
     let n = eval.residuals as f64;
     let var0 = (eval.cost / (n - params as f64).max(1.0)).max(1e-30);
     // Lag-1 autocorrelation of the signed residuals along the drive.
@@ -949,7 +949,7 @@ fn evidence(
     rms_all: f64,
 ) -> Vec<Evidence> {
     let cov = covariances(&eval.stages, setup);
-    let n_p = parameter_count(chain) + 3;
+    let n_p = free_parameters(chain, setup);
     let var0 = eval.cost / (eval.residuals as f64 - n_p as f64).max(1.0);
     let sta = chain.stations();
     let idx: Vec<usize> = (0..feet.len()).collect();
