@@ -35,7 +35,7 @@ pub(crate) fn integrated_autocorrelation_time(r: &[f64]) -> f64 {
     let mean = r.iter().sum::<f64>() / n as f64;
     let x: Vec<f64> = r.iter().map(|v| v - mean).collect();
     let c0 = x.iter().map(|v| v * v).sum::<f64>() / n as f64;
-    if !(c0 > 0.0) || !c0.is_finite() {
+    if !c0.is_finite() || c0 <= 0.0 {
         return 1.0;
     }
     let max_lag = MAX_LAG.min(n / 4).max(1);
