@@ -29,11 +29,21 @@
 //!    Pieces left far above the noise are cut by a finer segmentation of their
 //!    stretch ([`resegment`]). On dead-reckoned tracks, whose position errors are random walks, splits that
 //!    the curvature domain cannot tell from noise are undone ([`simplify`]).
+//!    After the final fit every element is tested against the simpler design element
+//!    with its fitted parameters and their covariance under the residuals' correlated
+//!    noise: clothoids between two curves whose end curvatures differ by less than
+//!    3σ become arcs, arcs or transitions whose curvature is within 3σ of 0 become
+//!    tangents, arcs of one curvature merge (`recover/plausible.rs`).
 //!    Tracks longer than [`RecoverOptions::block_points`] go through steps 4–6 in
 //!    overlapping blocks (in parallel), joined at a piece boundary both neighbours
 //!    found and fitted once more as a whole: time linear in the length.
-//! 7. **Vertical profile** ([`profile`]) and **design checks** ([`design`], RAS-L
-//!    table `schemas/design-speed-ras-l.toml`).
+//! 7. **Vertical profile** ([`profile`]; PVIs whose grade change is below
+//!    [`RecoverOptions::min_grade_change_percent`] or 3σ merge) and **design checks**
+//!    ([`design`], RAS-L table `schemas/design-speed-ras-l.toml`).
+//! 8. **σ's**: the least-squares covariance scaled by the a-posteriori variance factor
+//!    and by the integrated autocorrelation time of the residuals (Sokal's window), the
+//!    start positions never below the trajectory's own σ there
+//!    ([`trasse_core::alignment::ElementQuality`] says what each one is).
 //!
 //! Entry points: [`recover`] for a [`Trajectory`], [`recover_points`] for plain series;
 //! both check the options first ([`RecoverOptions::validate`]) and refuse an alignment

@@ -94,12 +94,14 @@ pub fn readme_text(p: &Processed, files: &[String]) -> String {
     );
     o.push_str(
         "\nWhat each sigma (σ) is: all are 1-sigma standard deviations estimated by the recovery's \
-         least-squares fit (scaled by its residuals), in the unit of the quantity.\n\
+         least-squares fit (scaled by its residuals' variance and by their autocorrelation time: \
+         errors correlated along the drive count as fewer independent ones), in the unit of the \
+         quantity.\n\
          - sigmaRadius_m / sigma_radius / σ radius: of the radius of an arc; of a clothoid of the \
          radius at its END (R = 1/curvature at the end; none for a clothoid ending on a tangent).\n\
          - sigmaLength_m: of the element's length.\n\
          - sigmaPosition_m: of the element's start point, horizontal (square root of the sum of the \
-         easting and northing variances).\n\
+         easting and northing variances), never below the trajectory's own σ around that point.\n\
          - residualRms_m: not a σ: the RMS of the orthogonal distances of the trajectory points \
          fitted to the element.\n\
          - σ elevation (profile): of the PVI elevation.\n\
