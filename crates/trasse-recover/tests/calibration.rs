@@ -5,25 +5,10 @@
 
 mod common;
 
-use common::{describe, noisy_positions};
+use common::{arc, clothoid, describe, line, noisy_positions, INF};
 use trasse_core::alignment::compare::compare;
-use trasse_core::alignment::ElementSpec;
 use trasse_core::{Alignment, Pose};
 use trasse_recover::{recover_points, RecoverOptions, Smoothing};
-
-fn clothoid(length_m: f64, from_radius_m: f64, to_radius_m: f64) -> ElementSpec {
-    ElementSpec::Clothoid {
-        length_m,
-        curvature_start_per_m: 1.0 / from_radius_m,
-        curvature_end_per_m: 1.0 / to_radius_m,
-    }
-}
-
-fn arc(length_m: f64, radius_m: f64) -> ElementSpec {
-    ElementSpec::Arc { length_m, curvature_per_m: 1.0 / radius_m }
-}
-
-const INF: f64 = f64::INFINITY;
 
 /// Two curves (R 500 m left, R 800 m right) with their transitions between tangents.
 fn road() -> Alignment {
@@ -32,15 +17,15 @@ fn road() -> Alignment {
         Pose::new(600_000.0, 5_300_000.0, 1.1),
         0.0,
         &[
-            ElementSpec::Line { length_m: 300.0 },
+            line(300.0),
             clothoid(120.0, INF, 500.0),
             arc(250.0, 500.0),
             clothoid(120.0, 500.0, INF),
-            ElementSpec::Line { length_m: 250.0 },
+            line(250.0),
             clothoid(100.0, INF, -800.0),
             arc(300.0, -800.0),
             clothoid(100.0, -800.0, INF),
-            ElementSpec::Line { length_m: 300.0 },
+            line(300.0),
         ],
     )
     .unwrap()

@@ -5,32 +5,12 @@
 
 mod common;
 
-use common::describe;
+use common::{arc, clothoid, describe, line, INF};
 use rand::SeedableRng;
 use rand_distr::{Distribution, Normal};
 use trasse_core::alignment::compare::compare;
-use trasse_core::alignment::ElementSpec;
 use trasse_core::{Alignment, ElementKind, Pose, Trajectory, TrajectoryEpoch, TrajectorySource};
 use trasse_recover::{recover, RecoverOptions, Smoothing};
-
-fn line(length_m: f64) -> ElementSpec {
-    ElementSpec::Line { length_m }
-}
-
-fn arc(length_m: f64, radius_m: f64) -> ElementSpec {
-    ElementSpec::Arc { length_m, curvature_per_m: 1.0 / radius_m }
-}
-
-/// A clothoid between two radii (`f64::INFINITY`: a tangent; negative: a right turn).
-fn clothoid(length_m: f64, from_radius_m: f64, to_radius_m: f64) -> ElementSpec {
-    ElementSpec::Clothoid {
-        length_m,
-        curvature_start_per_m: 1.0 / from_radius_m,
-        curvature_end_per_m: 1.0 / to_radius_m,
-    }
-}
-
-const INF: f64 = f64::INFINITY;
 
 fn the_road() -> Alignment {
     Alignment::from_chain(

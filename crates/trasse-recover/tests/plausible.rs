@@ -3,28 +3,10 @@
 
 mod common;
 
-use common::{accuracy, describe, noisy_positions, summary};
+use common::{accuracy, arc, clothoid, describe, line, noisy_positions, summary, INF};
 use trasse_core::alignment::ElementSpec;
 use trasse_core::{Alignment, ElementKind, Pose};
 use trasse_recover::{recover_points, RecoverOptions, Smoothing};
-
-fn line(length_m: f64) -> ElementSpec {
-    ElementSpec::Line { length_m }
-}
-
-fn arc(length_m: f64, radius_m: f64) -> ElementSpec {
-    ElementSpec::Arc { length_m, curvature_per_m: 1.0 / radius_m }
-}
-
-fn clothoid(length_m: f64, from_radius_m: f64, to_radius_m: f64) -> ElementSpec {
-    ElementSpec::Clothoid {
-        length_m,
-        curvature_start_per_m: 1.0 / from_radius_m,
-        curvature_end_per_m: 1.0 / to_radius_m,
-    }
-}
-
-const INF: f64 = f64::INFINITY;
 
 fn design(specs: &[ElementSpec]) -> Alignment {
     Alignment::from_chain("case", Pose::new(500_000.0, 5_400_000.0, 0.7), 0.0, specs).unwrap()

@@ -95,3 +95,26 @@ impl Honest {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_position_is_no_better_than_the_stated_sigma_around_it() {
+        // Points every metre: σ 0.5 m up to 100 m, 2 m beyond; correlation length 10 m.
+        let stated: Vec<(f64, f64)> = (0..200).map(|i| (i as f64, if i < 100 { 0.5 } else { 2.0 })).collect();
+        let h = Honest { tau: 10.0, stated: Some(stated), half_window_m: 5.0 };
+        assert_eq!(h.position_sigma_m(0.01, 50.0), 0.5);
+        assert_eq!(h.position_sigma_m(0.01, 150.0), 2.0);
+        // Across the change: the mean of the window (5 points of each).
+        let at_edge = h.position_sigma_m(0.01, 99.5);
+        assert!((at_edge - 1.25).abs() < 1e-12, "{at_edge}");
+        // A fit less certain than the input keeps its own σ; beyond the points, the nearest.
+        assert_eq!(h.position_sigma_m(3.0, 50.0), 3.0);
+        assert_eq!(h.position_sigma_m(0.01, 500.0), 2.0);
+        // Without stated σ's the fit's σ stands.
+        let none = Honest { tau: 10.0, stated: None, half_window_m: 5.0 };
+        assert_eq!(none.position_sigma_m(0.01, 50.0), 0.01);
+    }
+}

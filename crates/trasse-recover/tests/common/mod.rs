@@ -113,3 +113,25 @@ pub fn noisy_positions(
     let n = s.iter().zip(&dn).map(|(p, d)| p.pose.northing_m + d).collect();
     (e, n)
 }
+
+/// A tangent of `length_m`.
+pub fn line(length_m: f64) -> trasse_core::alignment::ElementSpec {
+    trasse_core::alignment::ElementSpec::Line { length_m }
+}
+
+/// An arc of `radius_m` (negative: a right turn).
+pub fn arc(length_m: f64, radius_m: f64) -> trasse_core::alignment::ElementSpec {
+    trasse_core::alignment::ElementSpec::Arc { length_m, curvature_per_m: 1.0 / radius_m }
+}
+
+/// A clothoid between two radii (`f64::INFINITY`: a tangent; negative: a right turn).
+pub fn clothoid(length_m: f64, from_radius_m: f64, to_radius_m: f64) -> trasse_core::alignment::ElementSpec {
+    trasse_core::alignment::ElementSpec::Clothoid {
+        length_m,
+        curvature_start_per_m: 1.0 / from_radius_m,
+        curvature_end_per_m: 1.0 / to_radius_m,
+    }
+}
+
+/// The radius of a tangent.
+pub const INF: f64 = f64::INFINITY;
