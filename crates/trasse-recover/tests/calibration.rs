@@ -66,11 +66,24 @@ fn sigmas_cover_the_errors_under_correlated_noise() {
     // 2 cm Gauss–Markov noise of 2 m correlation length every metre (ρ 0.61 between
     // neighbours). Measured: radii 16/16, lengths 45/48, tangent points 59/64 within
     // 2σ; with the white-noise σ's (τ = 1) radii 14/16 and lengths 37/48 (77 %).
-    // (At 3–5 m correlation the recovery itself no longer finds every element.)
+    // (At 3–5 m correlation the recovery itself no longer finds every element; 10 cm
+    // of 10 m correlation every 5 m gave 88 / 90 / 86 %.)
+    coverage(0.02, 2.0);
+}
+
+#[test]
+fn sigmas_cover_the_errors_under_white_noise() {
+    // 2 cm white noise every metre: τ ≈ 1, the σ's must not grow where nothing is
+    // correlated. Measured: radii 16/16, lengths 46/48, tangent points 62/64 (96.9 %).
+    coverage(0.02, 0.0);
+}
+
+/// Asserts that 85–99 % of the errors of every quantity over seeds 1–8 lie within 2σ.
+fn coverage(sigma_m: f64, corr_m: f64) {
     let design = road();
     let mut all = vec![];
     for seed in 1..=8 {
-        let z = errors_in_sigma(&design, 0.02, 2.0, seed);
+        let z = errors_in_sigma(&design, sigma_m, corr_m, seed);
         eprintln!(
             "seed {seed}: {}",
             z.iter().map(|(q, v)| format!("{q} {v:.2}")).collect::<Vec<_>>().join(", ")
