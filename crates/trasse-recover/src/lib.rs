@@ -29,11 +29,21 @@
 //!    Pieces left far above the noise are cut by a finer segmentation of their
 //!    stretch ([`resegment`]). On dead-reckoned tracks, whose position errors are random walks, splits that
 //!    the curvature domain cannot tell from noise are undone ([`simplify`]).
+//!    After the final fit every element is tested against the simpler design element
+//!    with its fitted parameters and their covariance under the residuals' correlated
+//!    noise: clothoids between two curves whose end curvatures differ by less than
+//!    3σ become arcs, arcs or transitions whose curvature is within 3σ of 0 become
+//!    tangents, arcs of one curvature merge (`recover/plausible.rs`).
 //!    Tracks longer than [`RecoverOptions::block_points`] go through steps 4–6 in
 //!    overlapping blocks (in parallel), joined at a piece boundary both neighbours
 //!    found and fitted once more as a whole: time linear in the length.
-//! 7. **Vertical profile** ([`profile`]) and **design checks** ([`design`], RAS-L
-//!    table `schemas/design-speed-ras-l.toml`).
+//! 7. **Vertical profile** ([`profile`]; PVIs whose grade change is below
+//!    [`RecoverOptions::min_grade_change_percent`] or 3σ merge) and **design checks**
+//!    ([`design`], RAS-L table `schemas/design-speed-ras-l.toml`).
+//! 8. **σ's**: the least-squares covariance scaled by the a-posteriori variance factor
+//!    and by the integrated autocorrelation time of the residuals (Sokal's window), the
+//!    start positions never below the trajectory's own σ there
+//!    ([`trasse_core::alignment::ElementQuality`] says what each one is).
 //!
 //! Entry points: [`recover`] for a [`Trajectory`], [`recover_points`] for plain series;
 //! both check the options first ([`RecoverOptions::validate`]) and refuse an alignment
@@ -45,6 +55,7 @@
 #![allow(clippy::needless_range_loop)]
 
 pub mod arclength;
+mod autocorr;
 pub mod banded;
 pub mod chain;
 pub mod curvature;
@@ -117,6 +128,10 @@ pub struct RecoverOptions {
     /// well above the radii designs use (RAS-L's largest recommended radii are a few
     /// kilometres) and below the curvature a straight's noise or drift shows.
     pub max_curve_radius_m: f64,
+    /// Smallest grade change a PVI of the vertical profile keeps, % (changes below
+    /// it, or below 3σ of the fitted grades, merge the PVI's grades). The default,
+    /// 0.1 %, is the finest step designs give grades in.
+    pub min_grade_change_percent: f64,
     /// Points per block on long tracks: a track of more points is recovered in
     /// overlapping blocks of about this many, joined and fitted once more as a whole,
     /// so that time grows linearly with its length (and blocks run in parallel). 0: never.
@@ -138,6 +153,7 @@ impl Default for RecoverOptions {
             max_iterations: 40,
             selection_passes: 8,
             max_curve_radius_m: 25_000.0,
+            min_grade_change_percent: 100.0 * profile::MIN_GRADE_CHANGE,
             block_points: 60_000,
         }
     }
@@ -172,6 +188,7 @@ impl RecoverOptions {
         within("stop_speed_mps", self.stop_speed_mps, 0.0, 10.0, " m/s")?;
         within("max_iterations", self.max_iterations as f64, 1.0, 10_000.0, "")?;
         within("max_curve_radius_m", self.max_curve_radius_m, 500.0, 1e7, " m")?;
+        within("min_grade_change_percent", self.min_grade_change_percent, 0.0, 5.0, " %")?;
         within("selection_passes", self.selection_passes as f64, 0.0, 1000.0, "")?;
         if self.block_points != 0 {
             within("block_points", self.block_points as f64, 1000.0, 1e9, " (or 0)")?;

@@ -8,7 +8,7 @@ use crate::curvature::{self, CurveSeries};
 use crate::fit::{covariances, fit, Eval, Points, Setup};
 use crate::resegment::{misfits, CellSegmentation};
 use crate::segment::{local_noise_sigma, noise_sigma, segment, Segment};
-use crate::select::{parameter_count, Evidence, Noise};
+use crate::select::{free_parameters, Evidence, Noise};
 use crate::simplify::{weakest_split, Cells};
 use crate::spline::{
     interpolate_not_a_knot, segment_lengths, smooth_pair, smooth_pair_interior, SmoothingChoice,
@@ -19,7 +19,9 @@ use trasse_core::registry::CurvatureSample;
 use trasse_core::{Alignment, Element, ElementKind, Error, Pose, Result};
 
 mod blocks;
+mod plausible;
 mod selection;
+mod uncertainty;
 use selection::SelectionContext;
 
 /// Input series, already in drive order.
@@ -499,9 +501,18 @@ fn settle_model(
 ) -> Fitted {
     flatten(&mut chain, line_below_kappa(opts, dr_prior));
     let setup = Setup::whole_chain(&chain, estimate_bias);
-    let out = fit(&mut chain, pts, idx, &mut feet, &setup, opts.max_iterations);
-    let params =
-        parameter_count(&chain) + 3 + usize::from(setup.free_bias) + usize::from(setup.free_start_kappa);
+    let mut out = fit(&mut chain, pts, idx, &mut feet, &setup, opts.max_iterations);
+    plausible::demote_insignificant(
+        (pts, idx),
+        opts,
+        &mut chain,
+        &mut feet,
+        &mut out,
+        estimate_bias,
+        dr_prior,
+    );
+    let setup = Setup::whole_chain(&chain, estimate_bias);
+    let params = free_parameters(&chain, &setup);
     let noise = noise_model(&chain, &out.eval, pts, &feet, idx, &setup);
     let inflation = noise.0.inflation;
     Fitted { chain, feet, out, setup, params, inflation, blocks: 1 }
@@ -760,12 +771,20 @@ fn finish(input: &Input, opts: &RecoverOptions, prep: &Prepared, fitted: Fitted)
     let dof = (out.eval.residuals as f64 - params as f64).max(1.0);
     let var0 = out.eval.cost / dof;
     let cov = covariances(&out.eval.stages, &setup);
+    let stated = input.sigma_m.is_some_and(|s| s.iter().any(|v| v.is_finite() && *v > 0.0));
+    // σ's under the correlated noise the residuals show (σ₀²·τ·(JᵀWJ)⁻¹), and
+    // absolute positions no better than the trajectory's own σ there.
+    let honest = uncertainty::Honest::new(c, stated, &chain, &feet, &out);
+    let sigma0 = var0.sqrt();
+    let var0 = var0 * honest.tau;
     let bias_est = bias_of(&chain);
     let mut xs = chain.clone().propagate();
     let mut elements = Vec::with_capacity(chain.pieces.len());
     // Geometry with the bias removed, from the fitted start pose.
     let mut pose = Pose::new(chain.start[0] + origin.0, chain.start[1] + origin.1, chain.start[2]);
+    let stations = chain.stations();
     for (k, p) in chain.pieces.iter().enumerate() {
+        let sta_k = stations[k];
         let law = chain.law(k, &xs[k]);
         let (k0, k1) = (law.k0, law.k_out);
         let el = make_element(pose, p.length_m, k0, k1, p.kind)?;
@@ -778,7 +797,9 @@ fn finish(input: &Input, opts: &RecoverOptions, prep: &Prepared, fitted: Fitted)
         let quality = ElementQuality {
             sigma_radius_m: (el.kind != ElementKind::Line && kk != 0.0).then(|| sig_k / (kk * kk)),
             sigma_length_m: Some(sig_l),
-            sigma_position_m: Some((cz[(0, 0)] + cz[(1, 1)]).max(0.0).sqrt() * var0.sqrt()),
+            sigma_position_m: Some(
+                honest.position_sigma_m((cz[(0, 0)] + cz[(1, 1)]).max(0.0).sqrt() * var0.sqrt(), sta_k),
+            ),
             residual_rms_m: (st.points > 0).then(|| (st.sum_sq_m2 / st.points as f64).sqrt()),
             points: Some(st.points as u64),
             design_check: None,
@@ -797,7 +818,9 @@ fn finish(input: &Input, opts: &RecoverOptions, prep: &Prepared, fitted: Fitted)
     // Vertical profile on the recovered stationing.
     if c.h.iter().filter(|h| h.is_finite()).count() >= 10 {
         let sta: Vec<f64> = feet.iter().map(|f| f + opts.sta_start_m).collect();
-        if let Some(fp) = crate::profile::fit_profile(&sta, &c.h, &c.w) {
+        if let Some(fp) =
+            crate::profile::fit_profile_with(&sta, &c.h, &c.w, opts.min_grade_change_percent / 100.0)
+        {
             alignment.profile = Some(fp.profile);
         }
     }
@@ -825,7 +848,7 @@ fn finish(input: &Input, opts: &RecoverOptions, prep: &Prepared, fitted: Fitted)
         curvature,
         heading_bias_per_m: estimate_bias.then_some((bias_est, sigma_bias)),
         residual_rms_m,
-        sigma0: var0.sqrt(),
+        sigma0,
         smoothing_lambda: obs.lambda,
         smoothing_bandwidth_m: obs.bandwidth_m,
         points_used: c.e.len(),
@@ -859,7 +882,7 @@ fn noise_model(
     idx: &[usize],
     setup: &Setup,
 ) -> (Noise, f64) {
-    let params = parameter_count(chain) + 3 + usize::from(setup.free_bias);
+    let params = free_parameters(chain, setup);
     let n = eval.residuals as f64;
     let var0 = (eval.cost / (n - params as f64).max(1.0)).max(1e-30);
     // Lag-1 autocorrelation of the signed residuals along the drive.
@@ -926,7 +949,7 @@ fn evidence(
     rms_all: f64,
 ) -> Vec<Evidence> {
     let cov = covariances(&eval.stages, setup);
-    let n_p = parameter_count(chain) + 3;
+    let n_p = free_parameters(chain, setup);
     let var0 = eval.cost / (eval.residuals as f64 - n_p as f64).max(1.0);
     let sta = chain.stations();
     let idx: Vec<usize> = (0..feet.len()).collect();
