@@ -60,7 +60,7 @@ pub mod simplify;
 pub mod spline;
 
 use trasse_core::registry::CurvatureSample;
-use trasse_core::{Alignment, Error, Result, Trajectory, TrajectorySource};
+use trasse_core::{Alignment, Error, Result, Trajectory};
 
 /// How the positions are smoothed before curvature is taken.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -82,7 +82,9 @@ pub enum HeadingBias {
     Off,
     /// Always: tangents then carry the bias, which is removed from the result.
     Estimate,
-    /// For dead-reckoned trajectories only (every epoch's source `dr`).
+    /// When the trajectory's own residuals identify its noise as a heading random walk
+    /// (dead reckoning, see [`NoiseKind::HeadingRandomWalk`]), whatever its source
+    /// label says.
     Auto,
 }
 
@@ -187,6 +189,65 @@ impl RecoverOptions {
 /// and recovery fails instead of returning it.
 pub const MAX_RESIDUAL_RMS_M: f64 = 10.0;
 
+/// Which process the lateral position errors follow, identified from the trajectory.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum NoiseKind {
+    /// Residuals below a millimetre RMS: exact data, nothing to identify.
+    Exact,
+    /// Independent errors (GNSS fixes, a survey).
+    White,
+    /// First-order Gauss–Markov (AR(1)) errors: a GNSS receiver's or a fused
+    /// trajectory's slowly varying position error.
+    GaussMarkov,
+    /// A heading random walk integrated into the positions: dead reckoning.
+    HeadingRandomWalk,
+}
+
+impl NoiseKind {
+    /// Lower-case name for reports.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            NoiseKind::Exact => "exact",
+            NoiseKind::White => "white",
+            NoiseKind::GaussMarkov => "gauss-markov",
+            NoiseKind::HeadingRandomWalk => "heading-random-walk",
+        }
+    }
+}
+
+/// The noise model identified from a trajectory's own residuals (a probe fit before
+/// model selection; white, Gauss–Markov and heading random walk compared by BIC). It
+/// decides [`HeadingBias::Auto`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct NoiseEstimate {
+    /// The process with the lowest BIC.
+    pub kind: NoiseKind,
+    /// 1σ (RMS) of the probe fit's lateral residuals, m.
+    pub sigma_m: f64,
+    /// Gauss–Markov correlation length (1/e distance of the lag correlation), m; NaN
+    /// for the other kinds.
+    pub correlation_length_m: f64,
+    /// Heading random walk: 1σ of the heading change per √m of track, rad/√m; NaN for
+    /// the other kinds.
+    pub heading_walk_rad_per_sqrt_m: f64,
+    /// BIC margin of the chosen process over the next best (≥ 0; > 10 is very strong).
+    pub evidence: f64,
+}
+
+impl std::fmt::Display for NoiseEstimate {
+    /// One line for logs, e.g. `gauss-markov σ 0.031 m, correlation 1870 m`.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{} σ {:.3} m", self.kind.as_str(), self.sigma_m)?;
+        match self.kind {
+            NoiseKind::GaussMarkov => write!(f, ", correlation {:.0} m", self.correlation_length_m),
+            NoiseKind::HeadingRandomWalk => {
+                write!(f, ", heading walk {:.2e} rad/√m", self.heading_walk_rad_per_sqrt_m)
+            }
+            _ => Ok(()),
+        }
+    }
+}
+
 /// What [`recover`] found.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Recovery {
@@ -210,6 +271,9 @@ pub struct Recovery {
     pub iterations: usize,
     /// Blocks the track was recovered in (1: as a whole; see [`RecoverOptions::block_points`]).
     pub blocks: usize,
+    /// The noise identified from the trajectory's residuals (what decided
+    /// [`HeadingBias::Auto`]); `None` when heading bias was forced on or off.
+    pub noise: Option<NoiseEstimate>,
 }
 
 /// Recovers the alignment of a trajectory (grid coordinates of its CRS).
@@ -258,7 +322,6 @@ pub fn recover(trajectory: &Trajectory, options: &RecoverOptions) -> Result<Reco
         sigma_m: sigma.iter().any(|v| v.is_finite()).then_some(&sigma[..]),
         speed_mps: speed.iter().any(|v| v.is_finite()).then_some(&speed[..]),
         crs: trajectory.crs.clone(),
-        dead_reckoned: !ep.is_empty() && ep.iter().all(|x| x.source == TrajectorySource::Dr),
     };
     recover::run(&input, options)
 }
@@ -273,14 +336,7 @@ pub fn recover_points(
     options: &RecoverOptions,
 ) -> Result<Recovery> {
     options.validate()?;
-    let input = recover::Input {
-        e: easting_m,
-        n: northing_m,
-        h: height_m,
-        sigma_m,
-        speed_mps: None,
-        crs: None,
-        dead_reckoned: false,
-    };
+    let input =
+        recover::Input { e: easting_m, n: northing_m, h: height_m, sigma_m, speed_mps: None, crs: None };
     recover::run(&input, options)
 }

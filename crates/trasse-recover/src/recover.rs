@@ -19,6 +19,7 @@ use trasse_core::registry::CurvatureSample;
 use trasse_core::{Alignment, Element, ElementKind, Error, Pose, Result};
 
 mod blocks;
+mod noise;
 mod selection;
 use selection::SelectionContext;
 
@@ -30,7 +31,6 @@ pub(crate) struct Input<'a> {
     pub sigma_m: Option<&'a [f64]>,
     pub speed_mps: Option<&'a [f64]>,
     pub crs: Option<String>,
-    pub dead_reckoned: bool,
 }
 
 /// Observed geometry of the cleaned points.
@@ -277,14 +277,18 @@ pub(crate) fn run(input: &Input, opts: &RecoverOptions) -> Result<Recovery> {
     let sigma_k = noise_sigma(&kappa_cells).max(1e-7);
     // Cells closer than ~2 kernel widths share their noise.
     let lag = ((2.0 * obs.bandwidth_m / step).ceil() as usize).max(1);
-    let dead_reckoning = match opts.heading_bias {
-        HeadingBias::Off => false,
-        HeadingBias::Estimate => true,
-        HeadingBias::Auto => input.dead_reckoned,
-    };
     let sigma_cells = cell_sigmas(&kappa_cells, sigma_k, lag);
     let min_cells = ((opts.min_element_m / step).ceil() as usize).max(2);
     let prep = Prepared { origin, c, obs, kappa_cells, sigma_cells, step, min_cells, sigma_k, lag };
+    // The noise model follows the data, not the trajectory's source label.
+    let (dead_reckoning, noise) = match opts.heading_bias {
+        HeadingBias::Off => (false, None),
+        HeadingBias::Estimate => (true, None),
+        HeadingBias::Auto => {
+            let noise = noise::identify(&prep, opts);
+            (noise.kind == crate::NoiseKind::HeadingRandomWalk, Some(noise))
+        }
+    };
     let bias_visible = dead_reckoning && {
         let segs =
             segment(&prep.kappa_cells, 0.0, prep.step, &prep.sigma_cells, prep.min_cells, opts.penalty_scale);
@@ -321,7 +325,9 @@ pub(crate) fn run(input: &Input, opts: &RecoverOptions) -> Result<Recovery> {
     } else {
         blocks::fit_in_blocks(&prep, opts).unwrap_or_else(|| fit_with_fallback(&prep, opts))
     };
-    finish(input, opts, &prep, fitted)
+    let mut rec = finish(input, opts, &prep, fitted)?;
+    rec.noise = noise;
+    Ok(rec)
 }
 
 /// Lateral residual variance, in multiples of the smoothing spline's noise estimate,
@@ -831,6 +837,7 @@ fn finish(input: &Input, opts: &RecoverOptions, prep: &Prepared, fitted: Fitted)
         points_used: c.e.len(),
         iterations: out.iterations,
         blocks,
+        noise: None,
     })
 }
 

@@ -29,7 +29,7 @@ pub struct Args {
     /// Design speed for the RAS-L element checks, km/h
     #[arg(long)]
     pub design_speed: Option<f64>,
-    /// Gyro heading-bias estimation: `auto` (dead-reckoned trajectories), `on`, `off`
+    /// Gyro heading-bias estimation: `auto` (when the positions' own residuals show a heading random walk, i.e. dead reckoning, whatever the source column says), `on`, `off`
     #[arg(long, default_value = "auto")]
     pub heading_bias: String,
     /// Largest radius recovered as a curve, m: flatter arcs and clothoids are tangents
@@ -128,11 +128,12 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
     staged.commit()?;
     let a = &alignments[0];
     eprintln!(
-        "{}: {} elements over {:.1} m, residual RMS {:.3} m{}",
+        "{}: {} elements over {:.1} m, residual RMS {:.3} m{}{}",
         args.trajectory.display(),
         a.elements.len(),
         a.length_m(),
         rec.residual_rms_m,
+        rec.noise.map(|n| format!(", noise {n}")).unwrap_or_default(),
         rec.heading_bias_per_m
             .map(|(b, s)| format!(", heading bias {b:.3e} ± {s:.1e} 1/m"))
             .unwrap_or_default()
