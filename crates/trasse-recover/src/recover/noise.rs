@@ -39,6 +39,9 @@ const PROBE_ITERATIONS: usize = 8;
 /// slope changes white).
 const PROBE_SPACING_M: f64 = 10.0;
 
+/// Points the probe fits at most (the first ones of the track).
+const PROBE_POINTS: usize = 20_000;
+
 /// RMS of the probe's residuals below which the data count as exact, m.
 const EXACT_RMS_M: f64 = 1e-3;
 
@@ -62,14 +65,30 @@ const RANDOM_WALK_EVIDENCE: f64 = 10.0;
 
 /// Identifies the noise of the prepared trajectory from the residuals of a probe fit.
 pub(super) fn identify(prep: &Prepared, opts: &RecoverOptions) -> NoiseEstimate {
+    let t0 = std::time::Instant::now();
     let c = &prep.c;
-    let segs =
-        segment(&prep.kappa_cells, 0.0, prep.step, &prep.sigma_cells, prep.min_cells, opts.penalty_scale);
+    // The first PROBE_POINTS points (a noise process is stationary along the drive):
+    // the probe's time stays bounded however long the track.
+    let m = c.e.len().min(PROBE_POINTS);
+    let s_end = prep.obs.stations[m - 1];
+    let cells = ((s_end / prep.step).ceil() as usize).clamp(1, prep.kappa_cells.len());
+    let mut segs = segment(
+        &prep.kappa_cells[..cells],
+        0.0,
+        prep.step,
+        &prep.sigma_cells[..cells],
+        prep.min_cells,
+        opts.penalty_scale,
+    );
+    segs.retain(|sg| sg.start_m < s_end);
+    if let Some(last) = segs.last_mut() {
+        last.end_m = last.end_m.min(s_end).max(last.start_m + 1.0);
+    }
     let mut chain = initial_chain(&segs, &prep.obs, (c.e[0], c.n[0]), 0.0);
     let inv_sigma = inv_sigmas(c);
-    let pts = Points { e: &c.e, n: &c.n, inv_sigma: &inv_sigma };
-    let idx: Vec<usize> = (0..c.e.len()).collect();
-    let mut feet = prep.obs.stations.clone();
+    let pts = Points { e: &c.e[..m], n: &c.n[..m], inv_sigma: &inv_sigma[..m] };
+    let idx: Vec<usize> = (0..m).collect();
+    let mut feet = prep.obs.stations[..m].to_vec();
     sequential_init(&mut chain, &pts, &mut feet, false);
     let setup = Setup::whole_chain(&chain, false);
     fit(&mut chain, &pts, &idx, &mut feet, &setup, PROBE_ITERATIONS.min(opts.max_iterations));
@@ -84,13 +103,17 @@ pub(super) fn identify(prep: &Prepared, opts: &RecoverOptions) -> NoiseEstimate 
     let walk_possible = drift_ratio.is_nan() || drift_ratio > MIN_DRIFT_RATIO;
     // Compared at a spacing of at least PROBE_SPACING_M: closer points resolve what the
     // positions' rounding and a filter's own steps do between fixes, not the process.
-    let spacing = prep.obs.stations[prep.obs.stations.len() - 1] / (r.len() - 1).max(1) as f64;
+    let spacing = s_end / (r.len() - 1).max(1) as f64;
     let stride = ((PROBE_SPACING_M / spacing).round() as usize).max(1);
     let rs: Vec<f64> = r.iter().step_by(stride).copied().collect();
     let fs: Vec<f64> = feet.iter().step_by(stride).copied().collect();
     let est = from_residuals(&rs, &fs, walk_possible);
     crate::debug::log(|| {
-        format!("noise identified: {est:?} (fit/spline residual variance {drift_ratio:.3e})")
+        format!(
+            "noise identified: {est:?} (fit/spline residual variance {drift_ratio:.3e}; probe of {m} \
+             points, {:.3} s)",
+            t0.elapsed().as_secs_f64()
+        )
     });
     est
 }
