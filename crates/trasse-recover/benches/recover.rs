@@ -9,7 +9,8 @@
 //! pinned to one core (`taskset -c 0 cargo bench -p trasse-recover`) it runs on one.
 //! `examples/bench_once.rs` times a single run of any size (for profiling). A last
 //! table times the position families of `common::family` (straight lines with and
-//! without noise, a zigzag, an out-and-back), `examples/family_once.rs` one of them.
+//! without noise, a zigzag, an out-and-back, a coil that crosses itself, a road with a
+//! GNSS-like Gauss–Markov error), `examples/family_once.rs` one of them.
 
 mod common;
 
@@ -61,10 +62,17 @@ fn scaling(sizes: &[usize]) {
 /// and what came out — a time that grows with the absence of curvature, or with a track
 /// no road describes, shows here (an exact straight line was quadratic: 20 k points
 /// 2.2 s, 1 M did not finish; a 1 000 point zigzag of right angles took over a minute).
+/// `loops` crosses itself; `road-gm100` carries a GNSS-like Gauss–Markov error (τ 100 s,
+/// σ 1.2 m): time must not grow with either.
 fn families(sizes: &[usize]) {
     println!("families (one run each, default options):");
-    for family in ["line", "line-noisy", "zigzag", "out-and-back"] {
+    for family in ["line", "line-noisy", "zigzag", "out-and-back", "loops", "road-gm100"] {
         for &n in sizes {
+            // (Until their time is bounded, these two stop at 100 k: 100 k loops took
+            // 20 s, 35 k points of road-gm100 10 s.)
+            if n > 100_000 && matches!(family, "loops" | "road-gm100") {
+                continue;
+            }
             let (e, no) = common::family(family, n).expect("a family");
             let t0 = std::time::Instant::now();
             let rec = recover_points(&e, &no, None, None, &RecoverOptions::default());

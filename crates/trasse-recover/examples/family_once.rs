@@ -1,6 +1,6 @@
 //! One timed recovery of a position family of the benchmark's (`line`, `line-noisy`,
 //! `zigzag`, `out-and-back`, `road`): `cargo run --release --example family_once --
-//! zigzag 1000`. Prints the time, µs per point and the result (or the error).
+//! zigzag 1000 [SKIP]` (SKIP: drop the first points). Prints the time, µs per point and the result (or the error).
 
 #[path = "../benches/common/mod.rs"]
 mod common;
@@ -10,12 +10,22 @@ use trasse_recover::{recover_points, RecoverOptions};
 fn main() {
     let name = std::env::args().nth(1).unwrap_or_else(|| "line".into());
     let n: usize = std::env::args().nth(2).and_then(|a| a.parse().ok()).unwrap_or(10_000);
-    let Some((e, no)) = common::family(&name, n) else {
+    // Optional: recover only from this point on (to look at one stretch of a family).
+    let skip: usize = std::env::args().nth(3).and_then(|a| a.parse().ok()).unwrap_or(0);
+    let Some((mut e, mut no)) = common::family(&name, n) else {
         eprintln!("unknown family {name}");
         std::process::exit(2);
     };
+    e.drain(..skip.min(n));
+    no.drain(..skip.min(n));
+    let n = e.len();
     let t0 = std::time::Instant::now();
-    let rec = recover_points(&e, &no, None, None, &RecoverOptions::default());
+    // `BENCH_BLOCK_POINTS` overrides `RecoverOptions::block_points` (0: whole track).
+    let mut opts = RecoverOptions::default();
+    if let Some(b) = std::env::var("BENCH_BLOCK_POINTS").ok().and_then(|v| v.parse().ok()) {
+        opts.block_points = b;
+    }
+    let rec = recover_points(&e, &no, None, None, &opts);
     let secs = t0.elapsed().as_secs_f64();
     let per = 1e6 * secs / n as f64;
     match rec {

@@ -9,6 +9,9 @@ use trasse_core::{Alignment, Pose};
 /// Noise σ of the positions, m.
 pub const SIGMA_M: f64 = 0.02;
 
+/// σ per axis of the Gauss–Markov families' GNSS-like error, m (the drive).
+pub const GM_SIGMA_M: f64 = 1.2;
+
 /// A random road of at least `length_m`: tangent, clothoid, arc, clothoid, repeated,
 /// radii 300–3000 m, turns alternating at random.
 pub fn design(length_m: f64, seed: u64) -> Alignment {
@@ -61,7 +64,12 @@ pub fn positions_on(n: usize, design_seed: u64) -> (Alignment, Vec<f64>, Vec<f64
 /// the result checks: `line` (a straight line, 1 m apart, no noise), `line-noisy` (the
 /// same with [`SIGMA_M`] noise), `zigzag` (legs of 20 m turning ±90° at sharp corners,
 /// 1 m apart), `out-and-back` (out along a straight line and back along it after a
-/// U-turn on the spot) and `road` ([`positions`]). `n` points each.
+/// U-turn on the spot), `road` ([`positions`]), `road-gm30`, `road-gm100`, `road-gm300`,
+/// `road-gm600` (the road with a GNSS-like first-order Gauss–Markov error of σ 1.2 m
+/// per axis and that correlation time in s at 10 m/s, plus the 2 cm noise: time must
+/// not grow with the correlation) and `loops` (a coil that crosses itself every
+/// 1.2 km: 300 m tangents between full turns of R 150 m with 60 m clothoids, 2 cm
+/// noise). `n` points each.
 #[allow(dead_code)] // (not every user of this module samples every family)
 pub fn family(name: &str, n: usize) -> Option<(Vec<f64>, Vec<f64>)> {
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(1);
@@ -101,6 +109,54 @@ pub fn family(name: &str, n: usize) -> Option<(Vec<f64>, Vec<f64>)> {
         "road" => {
             let (_, e, no) = positions(n);
             return Some((e, no));
+        }
+        "road-gm30" | "road-gm100" | "road-gm300" | "road-gm600" => {
+            let tau_s: f64 = name["road-gm".len()..].parse().expect("a correlation time");
+            let (_, mut e, mut no) = positions(n);
+            // 1 m apart at 10 m/s: 0.1 s per point.
+            let phi = (-0.1 / tau_s).exp();
+            let drive = Normal::new(0.0, GM_SIGMA_M * (1.0 - phi * phi).sqrt()).expect("valid σ");
+            let mut gm_rng = rand_chacha::ChaCha8Rng::seed_from_u64(2);
+            let (mut ge, mut gn) = (GM_SIGMA_M * noise.sample(&mut gm_rng) / SIGMA_M, 0.0);
+            for (x, y) in e.iter_mut().zip(no.iter_mut()) {
+                ge = phi * ge + drive.sample(&mut gm_rng);
+                gn = phi * gn + drive.sample(&mut gm_rng);
+                *x += ge;
+                *y += gn;
+            }
+            return Some((e, no));
+        }
+        "loops" => {
+            let r = 150.0;
+            let (k, cl) = (1.0 / r, 60.0);
+            // Clothoids turn k·cl/2 each; the arc the rest of a full turn.
+            let arc = (2.0 * std::f64::consts::PI - k * cl) / k;
+            let mut specs = vec![];
+            let mut total = 0.0;
+            while total < n as f64 + 1.0 {
+                specs.push(ElementSpec::Line { length_m: 300.0 });
+                specs.push(ElementSpec::Clothoid {
+                    length_m: cl,
+                    curvature_start_per_m: 0.0,
+                    curvature_end_per_m: k,
+                });
+                specs.push(ElementSpec::Arc { length_m: arc, curvature_per_m: k });
+                specs.push(ElementSpec::Clothoid {
+                    length_m: cl,
+                    curvature_start_per_m: k,
+                    curvature_end_per_m: 0.0,
+                });
+                total += 300.0 + 2.0 * cl + arc;
+            }
+            specs.push(ElementSpec::Line { length_m: 200.0 });
+            let a = Alignment::from_chain("loops", Pose::new(e0, n0, 0.7), 0.0, &specs).expect("valid chain");
+            let s = a.sample(1.0);
+            s[..n.min(s.len())]
+                .iter()
+                .map(|p| {
+                    (p.pose.easting_m + noise.sample(&mut rng), p.pose.northing_m + noise.sample(&mut rng))
+                })
+                .collect()
         }
         _ => return None,
     };
