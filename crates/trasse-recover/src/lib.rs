@@ -28,7 +28,10 @@
 //!    [`RecoverOptions::max_curve_radius_m`] are tangents.
 //!    Pieces left far above the noise are cut by a finer segmentation of their
 //!    stretch ([`resegment`]). On dead-reckoned tracks, whose position errors are random walks, splits that
-//!    the curvature domain cannot tell from noise are undone ([`simplify`]).
+//!    the curvature domain cannot tell from noise are undone ([`simplify`]). Whether a
+//!    track is dead-reckoned is identified from its own residuals (white, Gauss–Markov
+//!    or heading random walk by BIC: [`NoiseEstimate`], [`Recovery::noise`]), never
+//!    from its source label.
 //!    Tracks longer than [`RecoverOptions::block_points`] go through steps 4–6 in
 //!    overlapping blocks (in parallel), joined at a piece boundary both neighbours
 //!    found and fitted once more as a whole: time linear in the length.
