@@ -142,3 +142,41 @@ fn the_bundled_example_converts_to_its_five_design_elements() {
     assert!(cmp.status.success(), "{}", String::from_utf8_lossy(&cmp.stderr));
     assert!(text.contains("(5 elements, 1500.0") && text.contains("0 missing, 0 extra"), "{text}");
 }
+
+#[test]
+fn a_position_only_dead_reckoned_csv_is_identified_from_its_positions() {
+    // The thesis ch. 5 combined scenario cut to `time,easting,northing` (no source, σ,
+    // speed or heading column): the noise is identified from the positions, and the
+    // 13 elements come out as with --heading-bias on (with the source label deciding,
+    // default options gave 20 elements).
+    let dir = tempfile::tempdir().unwrap();
+    let path = |name: &str| dir.path().join(name).display().to_string();
+    let track = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/tracks/thesis-ch5.toml");
+    let sim = trasse(&[
+        "simulate",
+        "--track",
+        track.to_str().unwrap(),
+        "--scenario",
+        "combined",
+        "--out",
+        &path("s"),
+    ]);
+    assert!(sim.status.success(), "{}", String::from_utf8_lossy(&sim.stderr));
+    let csv = std::fs::read_to_string(path("s/combined.csv")).unwrap();
+    let bare: String = csv
+        .lines()
+        .filter(|l| !l.starts_with('#'))
+        .map(|l| l.split(',').take(3).collect::<Vec<_>>().join(",") + "\n")
+        .collect();
+    assert!(bare.starts_with("time,easting,northing\n"), "{}", &bare[..80.min(bare.len())]);
+    std::fs::write(path("p.csv"), bare).unwrap();
+    let out = trasse(&["recover", &path("p.csv"), "--out", &path("a"), "--crs", "EPSG:25832"]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{stderr}");
+    assert!(stderr.contains("13 elements") && stderr.contains("noise heading-random-walk"), "{stderr}");
+    // Forced off, nothing is identified (and nothing printed about it).
+    let off = trasse(&["recover", &path("p.csv"), "--out", &path("b"), "--heading-bias", "off"]);
+    let stderr = String::from_utf8_lossy(&off.stderr);
+    assert!(off.status.success(), "{stderr}");
+    assert!(!stderr.contains("noise"), "{stderr}");
+}
