@@ -1,6 +1,7 @@
 //! The thesis chapter-5 scenarios as position-only series (no source, σ or speed: what
 //! a `time,easting,northing` CSV gives), recovered with default options and with
-//! `HeadingBias::Estimate`: `cargo run --release --example noise_once -- [seed]`.
+//! `HeadingBias::Estimate`: `cargo run --release --example noise_once -- [seed [thin]]` (thin: keep every
+//! thin-th point).
 //! Prints per scenario the elements found, radius and tangent-point errors, the
 //! identified noise and the time.
 
@@ -14,10 +15,20 @@ use trasse_sim::scenario::{scenario_trajectory, Scenario};
 
 fn main() {
     let seed: u64 = std::env::args().nth(1).and_then(|a| a.parse().ok()).unwrap_or(1);
+    // Optional: keep every THIN-th point (20, 30 m … spacing).
+    let thin: usize = std::env::args().nth(2).and_then(|a| a.parse().ok()).unwrap_or(1).max(1);
     let p = Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../../examples/tracks/thesis-ch5.toml"));
     let track = trasse_sim::load_track(p).expect("thesis track loads");
     for scenario in Scenario::ALL {
         let mut traj = scenario_trajectory(&track, scenario, seed);
+        let last = traj.epochs.len() - 1;
+        traj.epochs = traj
+            .epochs
+            .iter()
+            .enumerate()
+            .filter(|(i, _)| i % thin == 0 || *i == last)
+            .map(|(_, e)| e.clone())
+            .collect();
         for e in &mut traj.epochs {
             e.source = TrajectorySource::External;
             e.speed_mps = f64::NAN;

@@ -48,10 +48,11 @@ const EXACT_RMS_M: f64 = 1e-3;
 /// Ratio of the probe fit's residual variance to the smoothing spline's below which
 /// the residuals are the local noise itself, not its integral: a heading random walk
 /// leaves the positions locally exact (the spline's residuals tiny) but metres off any
-/// design (measured: thesis ch. 5 dead-reckoning scenarios 9 000–130 000; fused
-/// GNSS + dead-reckoning drives of the simulator 0.02–0.03, their drift bounded by the
-/// GNSS).
-const MIN_DRIFT_RATIO: f64 = 100.0;
+/// design (measured: thesis ch. 5 dead-reckoning scenarios at 10 m spacing
+/// 9 000–130 000, at 30 m 7–36; fused GNSS + dead-reckoning drives of the simulator with
+/// their σ columns 0.02–0.03, their drift bounded by the GNSS; GNSS fixes 0.2; exact
+/// designs with 2 cm noise 0.6–2).
+const MIN_DRIFT_RATIO: f64 = 10.0;
 
 /// Largest heading random walk taken for dead reckoning, rad/√m: a MEMS gyro's angle
 /// random walk of 1 °/√h is 9·10⁻⁵ rad/√m at 10 m/s, 1·10⁻³ at 0.08 m/s (the thesis
