@@ -27,7 +27,7 @@ fn main() {
             .iter()
             .enumerate()
             .filter(|(i, _)| i % thin == 0 || *i == last)
-            .map(|(_, e)| e.clone())
+            .map(|(_, e)| *e)
             .collect();
         for e in &mut traj.epochs {
             e.source = TrajectorySource::External;
