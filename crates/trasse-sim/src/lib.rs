@@ -12,7 +12,10 @@
 //!   reference (SBET1.OUT), NMEA GNSS (GPS1.NMEA), drive.toml and van.toml — plus a
 //!   [`truth`] file ([`simulate_drive`]);
 //! - [`scenario`]: the thesis chapter-5 error scenarios on the 10 m position series
-//!   ([`write_scenario`]).
+//!   ([`write_scenario`]);
+//! - [`zoo`]: the scenario zoo — families of position series (correlated GNSS errors,
+//!   multipath, outages, lane wander and changes, dead reckoning, self-crossing and
+//!   short-element roads) with their truth, and the score of a recovered alignment.
 //!
 //! Everything is deterministic for a given seed: every random source is its own
 //! ChaCha8 stream of that seed.
@@ -29,6 +32,7 @@ pub mod sensor_errors;
 pub(crate) mod sensors;
 pub mod track;
 pub mod truth;
+pub mod zoo;
 
 pub use error::SimError;
 pub use output::{DriveSummary, WrittenFile};
