@@ -16,6 +16,7 @@
 use std::path::Path;
 use std::time::Instant;
 use trasse_recover::{recover_points, RecoverOptions};
+use trasse_sim::zoo::table::{summarise, table, Outcome};
 use trasse_sim::zoo::{self, Case, Score};
 
 /// Real designs shorter than this are not driven, m.
@@ -29,25 +30,6 @@ struct Args {
     list: bool,
 }
 
-fn parse_seeds(text: &str) -> Result<Vec<u64>, String> {
-    let mut out = Vec::new();
-    for part in text.split(',') {
-        let bad = || format!("--seeds: {part:?} is not a seed or a range like 1-8");
-        match part.split_once('-') {
-            Some((a, b)) => {
-                let (a, b): (u64, u64) =
-                    (a.trim().parse().map_err(|_| bad())?, b.trim().parse().map_err(|_| bad())?);
-                if a > b {
-                    return Err(bad());
-                }
-                out.extend(a..=b);
-            }
-            None => out.push(part.trim().parse().map_err(|_| bad())?),
-        }
-    }
-    Ok(out)
-}
-
 fn parse_args() -> Result<Args, String> {
     let mut args = Args { families: None, seeds: (1..=8).collect(), markdown: false, list: false };
     let mut it = std::env::args().skip(1);
@@ -57,7 +39,9 @@ fn parse_args() -> Result<Args, String> {
                 let v = it.next().ok_or("--families needs a comma-separated list")?;
                 args.families = Some(v.split(',').map(|s| s.trim().to_string()).collect());
             }
-            "--seeds" => args.seeds = parse_seeds(&it.next().ok_or("--seeds needs a range, e.g. 1-8")?)?,
+            "--seeds" => {
+                args.seeds = zoo::table::parse_seeds(&it.next().ok_or("--seeds needs a range, e.g. 1-8")?)?
+            }
             "--quick" => args.seeds = vec![1, 2],
             "--markdown" => args.markdown = true,
             "--list" => args.list = true,
@@ -149,14 +133,6 @@ fn designs(skipped: &mut Vec<String>) -> Vec<Entry> {
     out
 }
 
-/// One recovery.
-struct Outcome {
-    seed: u64,
-    points: usize,
-    secs: f64,
-    result: Result<Score, String>,
-}
-
 fn run_case(case: &Case) -> (f64, Result<Score, String>) {
     let t0 = Instant::now();
     let rec = recover_points(
@@ -168,142 +144,6 @@ fn run_case(case: &Case) -> (f64, Result<Score, String>) {
     );
     let secs = t0.elapsed().as_secs_f64();
     (secs, rec.map(|r| zoo::score(&case.truth, &r.alignment)).map_err(|e| e.to_string()))
-}
-
-fn percentile(v: &mut [f64], q: f64) -> Option<f64> {
-    if v.is_empty() {
-        return None;
-    }
-    v.sort_by(f64::total_cmp);
-    Some(v[((v.len() - 1) as f64 * q).round() as usize])
-}
-
-fn fmt_opt(v: Option<f64>, digits: usize, unit: &str) -> String {
-    v.map_or_else(|| "–".into(), |x| format!("{x:.digits$}{unit}"))
-}
-
-/// The summary of one family over its seeds.
-struct Summary {
-    name: String,
-    identifiable: bool,
-    points: String,
-    exact: String,
-    elements: String,
-    kind_cover: String,
-    on_straights: usize,
-    radius: String,
-    tangent: String,
-    us_per_point: String,
-    sigma: String,
-    failed: usize,
-}
-
-fn summarise(entry: &Entry, outs: &[Outcome]) -> Summary {
-    let ok: Vec<&Score> = outs.iter().filter_map(|o| o.result.as_ref().ok()).collect();
-    let mut radius: Vec<f64> = ok.iter().flat_map(|s| s.radius_error_percent.iter().copied()).collect();
-    let tp = ok
-        .iter()
-        .flat_map(|s| s.tangent_point_error_m.iter().copied())
-        .fold(None, |m: Option<f64>, v| Some(m.map_or(v, |m| m.max(v))));
-    let covers: Vec<f64> = ok.iter().map(|s| s.kind_cover).collect();
-    let (checks, within) = ok.iter().fold((0, 0), |a, s| (a.0 + s.sigma_checks, a.1 + s.sigma_within_2));
-    let mut us: Vec<f64> = outs.iter().map(|o| 1e6 * o.secs / o.points.max(1) as f64).collect();
-    let rec: Vec<usize> = ok.iter().map(|s| s.recovered_elements).collect();
-    let truth = ok.first().map(|s| s.true_elements);
-    let pts_min = outs.iter().map(|o| o.points).min().unwrap_or(0);
-    let pts_max = outs.iter().map(|o| o.points).max().unwrap_or(0);
-    Summary {
-        name: entry.name.clone(),
-        identifiable: entry.identifiable,
-        points: if pts_min == pts_max { format!("{pts_min}") } else { format!("{pts_min}–{pts_max}") },
-        exact: format!("{}/{}", ok.iter().filter(|s| s.sequence_right).count(), outs.len()),
-        elements: match (truth, rec.iter().min(), rec.iter().max()) {
-            (Some(t), Some(a), Some(b)) if a == b => format!("{t} → {a}"),
-            (Some(t), Some(a), Some(b)) => format!("{t} → {a}–{b}"),
-            _ => "–".into(),
-        },
-        kind_cover: if covers.is_empty() {
-            "–".into()
-        } else {
-            let mean = covers.iter().sum::<f64>() / covers.len() as f64;
-            let min = covers.iter().copied().fold(f64::INFINITY, f64::min);
-            format!("{:.1} / {:.1}", 100.0 * mean, 100.0 * min)
-        },
-        on_straights: ok.iter().map(|s| s.curves_on_straights).sum(),
-        radius: match (percentile(&mut radius, 0.5), radius.iter().copied().reduce(f64::max)) {
-            (Some(p), Some(m)) => format!("{p:.3} / {m:.3}"),
-            _ => "–".into(),
-        },
-        tangent: fmt_opt(tp, 2, ""),
-        us_per_point: fmt_opt(percentile(&mut us, 0.5), 1, ""),
-        sigma: if checks == 0 {
-            "–".into()
-        } else {
-            format!("{:.0} ({checks})", 100.0 * within as f64 / checks as f64)
-        },
-        failed: outs.iter().filter(|o| o.result.is_err()).count(),
-    }
-}
-
-const HEADER: [&str; 12] = [
-    "family",
-    "points",
-    "exact seq.",
-    "elements true → rec.",
-    "kind cover % mean / min",
-    "curves on straights",
-    "radius err. % p50 / max",
-    "TP err. max m",
-    "µs/point p50",
-    "σ cover % (checks)",
-    "failed",
-    "all identifiable",
-];
-
-fn row(s: &Summary) -> [String; 12] {
-    [
-        s.name.clone(),
-        s.points.clone(),
-        s.exact.clone(),
-        s.elements.clone(),
-        s.kind_cover.clone(),
-        s.on_straights.to_string(),
-        s.radius.clone(),
-        s.tangent.clone(),
-        s.us_per_point.clone(),
-        s.sigma.clone(),
-        s.failed.to_string(),
-        if s.identifiable { "yes".into() } else { "no".into() },
-    ]
-}
-
-fn print_table(rows: &[Summary], markdown: bool) {
-    let cells: Vec<[String; 12]> = rows.iter().map(row).collect();
-    if markdown {
-        println!("| {} |", HEADER.join(" | "));
-        println!("|{}", "---|".repeat(HEADER.len()));
-        for c in &cells {
-            println!("| {} |", c.join(" | "));
-        }
-        return;
-    }
-    let mut width: Vec<usize> = HEADER.iter().map(|h| h.chars().count()).collect();
-    for c in &cells {
-        for (w, s) in width.iter_mut().zip(c) {
-            *w = (*w).max(s.chars().count());
-        }
-    }
-    let line = |c: &[String]| {
-        c.iter()
-            .zip(&width)
-            .map(|(s, w)| format!("{s}{}", " ".repeat(w - s.chars().count())))
-            .collect::<Vec<_>>()
-            .join("  ")
-    };
-    println!("{}", line(&HEADER.map(String::from)));
-    for c in &cells {
-        println!("{}", line(c));
-    }
 }
 
 pub fn main() {
@@ -371,31 +211,16 @@ pub fn main() {
                 }
             };
             let (secs, result) = run_case(&case);
-            match &result {
-                Ok(s) => println!(
-                    "  seed {seed}: {} pts, {:.3} s ({:.1} µs/pt), {} → {} elements{}, kind cover {:.1} %, radius err. max {} %, TP err. max {} m, σ cover {} [{}]",
-                    case.len(),
-                    secs,
-                    1e6 * secs / case.len() as f64,
-                    s.true_elements,
-                    s.recovered_elements,
-                    if s.sequence_right { " (exact)" } else { "" },
-                    100.0 * s.kind_cover,
-                    fmt_opt(s.radius_error_percent.iter().copied().reduce(f64::max), 3, ""),
-                    fmt_opt(s.tangent_point_error_m.iter().copied().reduce(f64::max), 2, ""),
-                    fmt_opt(s.sigma_coverage().map(|c| 100.0 * c), 0, " %"),
-                    case.parameters,
-                ),
-                Err(err) => println!("  seed {seed}: {} pts, {secs:.3} s, recovery failed: {err} [{}]", case.len(), case.parameters),
-            }
-            outs.push(Outcome { seed, points: case.len(), secs, result });
+            let out = Outcome { seed, points: case.len(), secs, result };
+            println!("  {}", out.line(&case.parameters));
+            outs.push(out);
         }
         if !outs.is_empty() {
             let failed: Vec<u64> = outs.iter().filter(|o| o.result.is_err()).map(|o| o.seed).collect();
             if !failed.is_empty() {
                 println!("  failed seeds: {failed:?}");
             }
-            summaries.push(summarise(e, &outs));
+            summaries.push(summarise(&e.name, e.identifiable, &outs));
         }
     }
     let total = t_all.elapsed().as_secs_f64();
@@ -405,7 +230,7 @@ pub fn main() {
         summaries.len(),
         args.seeds
     );
-    print_table(&summaries, args.markdown);
+    print!("{}", table(&summaries, args.markdown));
     for s in &skipped {
         println!("skipped: {s}");
     }

@@ -33,6 +33,7 @@
 
 mod noise;
 mod score;
+pub mod table;
 
 pub use noise::{gauss_markov, lag1_correlation, lane_changes, lane_wander, multipath_jumps, std_dev, Jump};
 pub use score::{score, Score};

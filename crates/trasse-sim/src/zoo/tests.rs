@@ -228,3 +228,22 @@ fn scoring_measures_radius_errors_spurious_curves_and_sigma() {
     assert_eq!(s.curves_on_straights, 1);
     assert!((s.kind_cover - 0.8).abs() < 0.01, "kind cover {}", s.kind_cover);
 }
+
+#[test]
+fn the_table_summarises_outcomes() {
+    assert_eq!(table::parse_seeds("1-3,7").unwrap(), vec![1, 2, 3, 7]);
+    assert!(table::parse_seeds("3-1").is_err() && table::parse_seeds("x").is_err());
+    let c = family("long-arcs").unwrap().case(1);
+    let outs = vec![
+        table::Outcome { seed: 1, points: 1000, secs: 0.01, result: Ok(score(&c.truth, &c.truth)) },
+        table::Outcome { seed: 2, points: 1000, secs: 0.03, result: Err("too noisy".into()) },
+    ];
+    let s = table::summarise("long-arcs", true, &outs);
+    assert_eq!((s.exact.as_str(), s.elements.as_str(), s.failed), ("1/2", "9 → 9", 1));
+    assert_eq!(s.kind_cover, "100.0 / 100.0");
+    assert_eq!(s.us_per_point, "20 / 30");
+    let md = table::table(&[s], true);
+    assert_eq!(md.lines().count(), 3, "{md}");
+    assert!(md.lines().nth(2).unwrap().starts_with("| long-arcs | 1000 | 1/2 | 9 → 9 |"), "{md}");
+    assert!(outs[1].line("p").contains("recovery failed: too noisy [p]"));
+}
