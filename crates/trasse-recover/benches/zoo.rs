@@ -19,8 +19,9 @@ use trasse_recover::{recover_points, RecoverOptions};
 use trasse_sim::zoo::table::{summarise, table, Outcome};
 use trasse_sim::zoo::{self, Case, Score};
 
-/// Real designs shorter than this are not driven, m.
-const MIN_DESIGN_M: f64 = 300.0;
+/// Real designs shorter than this are not driven, m (BC001 has 27 m ramps: a few
+/// seconds of data).
+const MIN_DESIGN_M: f64 = 50.0;
 
 /// What the command line asked for.
 struct Args {
@@ -107,6 +108,7 @@ fn designs(skipped: &mut Vec<String>) -> Vec<Entry> {
         for a in alignments {
             let name = format!("design-{}-{}", stem.to_ascii_lowercase(), a.name.replace(' ', ""));
             if a.length_m() < MIN_DESIGN_M {
+                skipped.push(format!("{name}: {:.0} m, shorter than {MIN_DESIGN_M} m", a.length_m()));
                 continue;
             }
             let crs = a.crs.clone().unwrap_or_else(|| "EPSG:25832".into());
