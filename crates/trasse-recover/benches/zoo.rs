@@ -4,7 +4,8 @@
 //! then per family, what a road engineer asks of the result: are the elements right
 //! (count and kind sequence), how much of the length has the true kind, the radius
 //! errors of the arcs, the largest tangent-point error, the time per point and how
-//! often the reported σ's cover the errors (|error| ≤ 2σ).
+//! often the reported σ's cover the errors (|error| ≤ 2σ). Time is the CPU time of
+//! the recovery (all threads), per position.
 //!
 //! ```text
 //! cargo bench -p trasse-recover --bench zoo -- [--families a,b,pos-*] [--seeds 1-8] [--quick] [--markdown] [--list]
@@ -135,8 +136,23 @@ fn designs(skipped: &mut Vec<String>) -> Vec<Entry> {
     out
 }
 
+/// CPU time of this process so far, s: the sum over its threads of
+/// `/proc/self/task/*/schedstat` (ns; 0 where there is no /proc). On a machine shared
+/// with other jobs it is far steadier than wall time; under `taskset -c 0` it is the
+/// work done.
+fn cpu_s() -> f64 {
+    let Ok(tasks) = std::fs::read_dir("/proc/self/task") else { return 0.0 };
+    tasks
+        .flatten()
+        .filter_map(|t| std::fs::read_to_string(t.path().join("schedstat")).ok())
+        .filter_map(|s| s.split_whitespace().next()?.parse::<f64>().ok())
+        .sum::<f64>()
+        * 1e-9
+}
+
+/// Recovers a case; the CPU time of the recovery (s) and the score.
 fn run_case(case: &Case) -> (f64, Result<Score, String>) {
-    let t0 = Instant::now();
+    let c0 = cpu_s();
     let rec = recover_points(
         &case.easting_m,
         &case.northing_m,
@@ -144,7 +160,7 @@ fn run_case(case: &Case) -> (f64, Result<Score, String>) {
         case.sigma_m.as_deref(),
         &RecoverOptions::default(),
     );
-    let secs = t0.elapsed().as_secs_f64();
+    let secs = cpu_s() - c0;
     (secs, rec.map(|r| zoo::score(&case.truth, &r.alignment)).map_err(|e| e.to_string()))
 }
 
@@ -200,6 +216,8 @@ pub fn main() {
         return;
     }
     let t_all = Instant::now();
+    let cpu_all = cpu_s();
+    let mut recovery_cpu_s = 0.0;
     let mut summaries = Vec::new();
     for e in &entries {
         println!("## {} — {}", e.name, e.about);
@@ -213,6 +231,7 @@ pub fn main() {
                 }
             };
             let (secs, result) = run_case(&case);
+            recovery_cpu_s += secs;
             let out = Outcome { seed, points: case.len(), secs, result };
             println!("  {}", out.line(&case.parameters));
             outs.push(out);
@@ -226,9 +245,11 @@ pub fn main() {
         }
     }
     let total = t_all.elapsed().as_secs_f64();
+    let cpu_total = cpu_s() - cpu_all;
     println!();
     println!(
-        "# Recovery on the scenario zoo: {} families × seeds {:?}, default options, {total:.1} s in all",
+        "# Recovery on the scenario zoo: {} families × seeds {:?}, default options, {total:.1} s wall, \
+         {cpu_total:.1} s CPU in all, {recovery_cpu_s:.1} s CPU of it in recovery",
         summaries.len(),
         args.seeds
     );

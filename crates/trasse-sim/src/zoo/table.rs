@@ -12,7 +12,8 @@ pub struct Outcome {
     pub seed: u64,
     /// Positions given to recovery.
     pub points: usize,
-    /// Wall time of the recovery, s.
+    /// Time of the recovery, s (CPU time in the position-series runner, wall time of
+    /// the recovery stage in the fused one).
     pub secs: f64,
     /// The score, or why recovery failed.
     pub result: Result<Score, String>,
