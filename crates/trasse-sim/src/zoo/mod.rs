@@ -591,44 +591,36 @@ pub fn loop_track() -> Track {
     )
 }
 
-/// Two long flat arcs (radii `r1_m` right, `r2_m` left) with 150 m clothoids.
+/// A curve: clothoid from the tangent, arc of curvature `k_per_m`, clothoid back.
+fn curve(transition_m: f64, arc_m: f64, k_per_m: f64) -> [ElementSpec; 3] {
+    [
+        clothoid(transition_m, 0.0, k_per_m),
+        ElementSpec::Arc { length_m: arc_m, curvature_per_m: k_per_m },
+        clothoid(transition_m, k_per_m, 0.0),
+    ]
+}
+
+/// Line, curve, line, curve, line.
+fn two_curves(name: &str, azimuth_deg: f64, lines_m: [f64; 3], curves: [[ElementSpec; 3]; 2]) -> Track {
+    let line = |length_m| ElementSpec::Line { length_m };
+    let mut specs = vec![line(lines_m[0])];
+    specs.extend(curves[0]);
+    specs.push(line(lines_m[1]));
+    specs.extend(curves[1]);
+    specs.push(line(lines_m[2]));
+    chain_track(name, azimuth_deg, &specs)
+}
+
+/// Two long flat arcs (radii `r1_m` right, `r2_m` left, 900 m) with 150 m clothoids.
 pub fn long_arcs_track(r1_m: f64, r2_m: f64) -> Track {
-    let (k1, k2) = (-1.0 / r1_m, 1.0 / r2_m);
-    chain_track(
-        "long-arcs",
-        30.0,
-        &[
-            ElementSpec::Line { length_m: 400.0 },
-            clothoid(150.0, 0.0, k1),
-            ElementSpec::Arc { length_m: 900.0, curvature_per_m: k1 },
-            clothoid(150.0, k1, 0.0),
-            ElementSpec::Line { length_m: 400.0 },
-            clothoid(150.0, 0.0, k2),
-            ElementSpec::Arc { length_m: 900.0, curvature_per_m: k2 },
-            clothoid(150.0, k2, 0.0),
-            ElementSpec::Line { length_m: 400.0 },
-        ],
-    )
+    let curves = [curve(150.0, 900.0, -1.0 / r1_m), curve(150.0, 900.0, 1.0 / r2_m)];
+    two_curves("long-arcs", 30.0, [400.0; 3], curves)
 }
 
 /// Elements of 15–30 m: two tight curves (R 60 m left, R 80 m right) joined by a 30 m line.
 pub fn short_elements_track() -> Track {
-    let (k1, k2) = (1.0 / 60.0, -1.0 / 80.0);
-    chain_track(
-        "short-elements",
-        90.0,
-        &[
-            ElementSpec::Line { length_m: 120.0 },
-            clothoid(20.0, 0.0, k1),
-            ElementSpec::Arc { length_m: 25.0, curvature_per_m: k1 },
-            clothoid(20.0, k1, 0.0),
-            ElementSpec::Line { length_m: 30.0 },
-            clothoid(15.0, 0.0, k2),
-            ElementSpec::Arc { length_m: 30.0, curvature_per_m: k2 },
-            clothoid(15.0, k2, 0.0),
-            ElementSpec::Line { length_m: 120.0 },
-        ],
-    )
+    let curves = [curve(20.0, 25.0, 1.0 / 60.0), curve(15.0, 30.0, -1.0 / 80.0)];
+    two_curves("short-elements", 90.0, [120.0, 30.0, 120.0], curves)
 }
 
 #[cfg(test)]
