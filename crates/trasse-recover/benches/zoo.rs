@@ -8,11 +8,12 @@
 //! the recovery (all threads), per position.
 //!
 //! ```text
-//! cargo bench -p trasse-recover --bench zoo -- [--families a,b,pos-*] [--seeds 1-8] [--quick] [--markdown] [--list]
+//! cargo bench -p trasse-recover --bench zoo -- [--families a,b,pos-*] [--seeds 1-8] [--quick] [--markdown] [--list] [--write-csv DIR]
 //! taskset -c 0 cargo run --release -p trasse-recover --example zoo -- --markdown
 //! ```
-//! `--quick`: seeds 1–2. A family name ending in `*` selects every family with that
-//! prefix. Without `../shared` the real designs are skipped with a printed reason.
+//! `--quick`: seeds 1–2. `--write-csv DIR`: also write every case as a CSV and its
+//! truth. A family name ending in `*` selects every family with that prefix. Without
+//! `../shared` the real designs are skipped with a printed reason.
 
 use std::path::Path;
 use std::time::Instant;
@@ -30,10 +31,12 @@ struct Args {
     seeds: Vec<u64>,
     markdown: bool,
     list: bool,
+    write_csv: Option<std::path::PathBuf>,
 }
 
 fn parse_args() -> Result<Args, String> {
-    let mut args = Args { families: None, seeds: (1..=8).collect(), markdown: false, list: false };
+    let mut args =
+        Args { families: None, seeds: (1..=8).collect(), markdown: false, list: false, write_csv: None };
     let mut it = std::env::args().skip(1);
     while let Some(a) = it.next() {
         match a.as_str() {
@@ -47,6 +50,7 @@ fn parse_args() -> Result<Args, String> {
             "--quick" => args.seeds = vec![1, 2],
             "--markdown" => args.markdown = true,
             "--list" => args.list = true,
+            "--write-csv" => args.write_csv = Some(it.next().ok_or("--write-csv needs a directory")?.into()),
             // cargo bench passes --bench to harness-less benches.
             "--bench" => {}
             other => return Err(format!("unknown argument {other:?}")),
@@ -134,6 +138,19 @@ fn designs(skipped: &mut Vec<String>) -> Vec<Entry> {
         }
     }
     out
+}
+
+/// Writes `<dir>/<family>-seed<N>.csv` (time, easting, northing, height: what
+/// `trasse recover` reads) and `….truth.json` (the true alignment, for `trasse compare`).
+fn write_case(dir: &Path, case: &Case) {
+    let stem = dir.join(format!("{}-seed{}", case.family, case.seed));
+    let written = std::fs::create_dir_all(dir)
+        .and_then(|_| std::fs::write(stem.with_extension("csv"), case.to_csv()))
+        .and_then(|_| std::fs::write(stem.with_extension("truth.json"), case.truth.to_json()));
+    if let Err(e) = written {
+        eprintln!("zoo: cannot write {}: {e}", stem.display());
+        std::process::exit(1);
+    }
 }
 
 /// CPU time of this process so far, s: the sum over its threads of
@@ -230,6 +247,9 @@ pub fn main() {
                     continue;
                 }
             };
+            if let Some(dir) = &args.write_csv {
+                write_case(dir, &case);
+            }
             let (secs, result) = run_case(&case);
             recovery_cpu_s += secs;
             let out = Outcome { seed, points: case.len(), secs, result };
