@@ -5,7 +5,7 @@
 //! (count and kind sequence), how much of the length has the true kind, the radius
 //! errors of the arcs, the largest tangent-point error, the time per point and how
 //! often the reported σ's cover the errors (|error| ≤ 2σ). Time is the CPU time of
-//! the recovery (all threads), per position.
+//! the recovery (all threads, `CLOCK_PROCESS_CPUTIME_ID`), per position.
 //!
 //! ```text
 //! cargo bench -p trasse-recover --bench zoo -- [--families a,b,pos-*] [--seeds 1-8] [--quick] [--markdown] [--list] [--write-csv DIR]
@@ -153,18 +153,37 @@ fn write_case(dir: &Path, case: &Case) {
     }
 }
 
-/// CPU time of this process so far, s: the sum over its threads of
-/// `/proc/self/task/*/schedstat` (ns; 0 where there is no /proc). On a machine shared
-/// with other jobs it is far steadier than wall time; under `taskset -c 0` it is the
-/// work done.
+/// CPU time of this process so far, s (all threads): `clock_gettime`'s
+/// `CLOCK_PROCESS_CPUTIME_ID` (ns; `/proc/…/schedstat` lags by up to a scheduler tick,
+/// which made recoveries of a few ms read 0). On a machine shared with other jobs it
+/// is far steadier than wall time; under `taskset -c 0` it is the work done.
+#[cfg(all(target_os = "linux", target_pointer_width = "64"))]
 fn cpu_s() -> f64 {
-    let Ok(tasks) = std::fs::read_dir("/proc/self/task") else { return 0.0 };
-    tasks
-        .flatten()
-        .filter_map(|t| std::fs::read_to_string(t.path().join("schedstat")).ok())
-        .filter_map(|s| s.split_whitespace().next()?.parse::<f64>().ok())
-        .sum::<f64>()
-        * 1e-9
+    #[repr(C)]
+    struct Timespec {
+        tv_sec: i64,
+        tv_nsec: i64,
+    }
+    extern "C" {
+        fn clock_gettime(clock: i32, tp: *mut Timespec) -> i32;
+    }
+    const CLOCK_PROCESS_CPUTIME_ID: i32 = 2;
+    let mut t = Timespec { tv_sec: 0, tv_nsec: 0 };
+    // SAFETY: glibc/musl's clock_gettime writes one timespec (two 64-bit fields on
+    // 64-bit Linux) into the pointer it is given, which points at `t`.
+    let rc = unsafe { clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &mut t) };
+    if rc == 0 {
+        t.tv_sec as f64 + t.tv_nsec as f64 * 1e-9
+    } else {
+        0.0
+    }
+}
+
+/// Elsewhere (other systems, 32-bit Linux): wall time since the first call.
+#[cfg(not(all(target_os = "linux", target_pointer_width = "64")))]
+fn cpu_s() -> f64 {
+    static START: std::sync::OnceLock<Instant> = std::sync::OnceLock::new();
+    START.get_or_init(Instant::now).elapsed().as_secs_f64()
 }
 
 /// Recovers a case; the CPU time of the recovery (s) and the score.
