@@ -43,6 +43,12 @@ pub struct GnssTuning {
     /// After this many rejected fixes in a row the next one is accepted with its σ
     /// inflated to the gate, so that a filter that went wrong can come back.
     pub max_consecutive_rejects: usize,
+    /// Estimate the GNSS error process (white σ, Gauss–Markov σ and τ) of the commonest
+    /// fix quality from the drive itself and use it instead of that quality's model,
+    /// and screen the fixes that stand out from their neighbours (multipath); see
+    /// [`crate::fusion::GnssEstimate`]. Qualities without a correlated error (RTK
+    /// fixed) keep their model.
+    pub estimate_from_drive: bool,
 }
 
 impl Default for GnssTuning {
@@ -62,6 +68,7 @@ impl Default for GnssTuning {
             max_hdop: 10.0,
             gate_nis: 13.8,
             max_consecutive_rejects: 10,
+            estimate_from_drive: true,
         }
     }
 }

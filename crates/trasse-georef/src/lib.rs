@@ -42,6 +42,7 @@
 
 pub mod accel;
 pub mod calibrate;
+pub mod diagnostics;
 pub mod fusion;
 pub mod geoid;
 pub mod gnss;

@@ -33,7 +33,7 @@ pub mod truth;
 pub use error::SimError;
 pub use output::{DriveSummary, WrittenFile};
 pub use scenario::{write_scenario, Scenario};
-pub use sensor_errors::{SensorErrors, Wheels};
+pub use sensor_errors::{GnssErrorOptions, MultipathOptions, SensorErrors, Wheels};
 pub use sensors::WheelPaths;
 pub use track::{load_track, parse_track, Track};
 pub use trasse_core::van::VanProfile;
@@ -69,6 +69,8 @@ pub struct SimOptions {
     pub sbet_rate_hz: f64,
     /// The van.
     pub van: VanProfile,
+    /// The GNSS receiver's error process (default: today's receiver).
+    pub gnss: GnssErrorOptions,
 }
 
 impl Default for SimOptions {
@@ -83,6 +85,7 @@ impl Default for SimOptions {
             imu_binary: false,
             sbet_rate_hz: 50.0,
             van: VanProfile::nominal(),
+            gnss: GnssErrorOptions::default(),
         }
     }
 }
@@ -104,6 +107,7 @@ fn stream(seed: u64, id: u64) -> ChaCha8Rng {
 }
 
 fn check_options(o: &SimOptions) -> Result<(), SimError> {
+    o.gnss.check().map_err(SimError::Option)?;
     if let Some(m) = o.minutes {
         // Below 0.1 min (6 s) the IMU, which starts up to 0.8 s late, would log almost nothing.
         if !(m.is_finite() && m >= 0.1) {
@@ -146,7 +150,13 @@ pub fn simulate_drive(track: &Track, options: &SimOptions, out_dir: &Path) -> Re
     let plan = motion::plan::plan_drive(track.length_m(), options.minutes, &mut stream(seed, STREAM_PLAN));
     let drive = Drive::new(track, plan, options.start_time_s)?;
     let van = &options.van;
-    let err = SensorErrors::draw(van, drive.t0_s, drive.duration_s(), &mut stream(seed, STREAM_ERRORS));
+    let err = SensorErrors::draw_with(
+        van,
+        drive.t0_s,
+        drive.duration_s(),
+        &options.gnss,
+        &mut stream(seed, STREAM_ERRORS),
+    );
     let mut staging = Staging::new(out_dir)?;
 
     let mut abs_result = None;

@@ -92,6 +92,100 @@ pub struct Outage {
     pub end_s: f64,
 }
 
+/// A multipath jump of the GNSS fixes: from `start_s` to `end_s` every fix is off by
+/// (`east_m`, `north_m`) on top of the Gauss–Markov and white errors — the receiver
+/// tracking a reflection for a while (urban canyon, a passing truck, a noise barrier).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct MultipathJump {
+    /// First GPS second of the jump.
+    pub start_s: f64,
+    /// First GPS second after it.
+    pub end_s: f64,
+    /// Offset east, m.
+    pub east_m: f64,
+    /// Offset north, m.
+    pub north_m: f64,
+}
+
+/// Multipath jumps of a simulated drive: one every `every_s` on average (Poisson), each
+/// of a magnitude uniform in `jump_m` and a duration uniform in `duration_s`, in a
+/// uniformly random direction.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct MultipathOptions {
+    /// Mean time between the starts of jumps, s.
+    pub every_s: f64,
+    /// Smallest and largest horizontal offset, m.
+    pub jump_m: (f64, f64),
+    /// Shortest and longest duration, s.
+    pub duration_s: (f64, f64),
+}
+
+impl Default for MultipathOptions {
+    /// One jump every 2 minutes, 2–10 m for 5–30 s (issue 16's family).
+    fn default() -> Self {
+        MultipathOptions { every_s: 120.0, jump_m: (2.0, 10.0), duration_s: (5.0, 30.0) }
+    }
+}
+
+/// The GNSS error process of a simulated drive, when it should differ from the default
+/// receiver (σ 0.85 m per axis, τ 100 s, no white part, 1 Hz, one 45–60 s outage, no
+/// multipath). `None` / the default keeps today's receiver and its random draws.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+pub struct GnssErrorOptions {
+    /// σ of the Gauss–Markov error per horizontal axis, m.
+    pub sigma_horizontal_m: Option<f64>,
+    /// Correlation time of the Gauss–Markov errors, s.
+    pub tau_s: Option<f64>,
+    /// σ of a white error per horizontal axis added to every fix, m (default 0).
+    pub white_sigma_m: Option<f64>,
+    /// Fix rate, Hz (default 1; 5 and 10 Hz receivers write hhmmss.ss times).
+    pub rate_hz: Option<f64>,
+    /// Length of the outage, s (default 45–60 s drawn); it still needs a drive of ≥ 200 s
+    /// and starts at 45 % of it.
+    pub outage_s: Option<f64>,
+    /// Multipath jumps (default none).
+    pub multipath: Option<MultipathOptions>,
+}
+
+impl GnssErrorOptions {
+    /// Why the options cannot be simulated, if they cannot.
+    pub fn check(&self) -> Result<(), String> {
+        let pos = |name: &str, v: Option<f64>, max: f64| match v {
+            Some(x) if !(x.is_finite() && x > 0.0 && x <= max) => {
+                Err(format!("GNSS {name} must be a number in (0, {max}], got {x}"))
+            }
+            _ => Ok(()),
+        };
+        pos("sigma_horizontal_m", self.sigma_horizontal_m, 100.0)?;
+        pos("tau_s", self.tau_s, 1e6)?;
+        pos("rate_hz", self.rate_hz, 20.0)?;
+        pos("outage_s", self.outage_s, 86400.0)?;
+        if let Some(w) = self.white_sigma_m.filter(|w| !(w.is_finite() && *w >= 0.0 && *w <= 100.0)) {
+            return Err(format!("GNSS white_sigma_m must be a number in [0, 100], got {w}"));
+        }
+        if let Some(m) = self.multipath {
+            let ok = m.every_s.is_finite()
+                && m.every_s > 0.0
+                && m.jump_m.0.is_finite()
+                && 0.0 <= m.jump_m.0
+                && m.jump_m.0 <= m.jump_m.1
+                && m.jump_m.1 <= 1000.0
+                && m.duration_s.0.is_finite()
+                && 0.0 < m.duration_s.0
+                && m.duration_s.0 <= m.duration_s.1
+                && m.duration_s.1 <= 3600.0;
+            if !ok {
+                return Err(format!("GNSS multipath needs every_s > 0 and ordered ranges ≥ 0, got {m:?}"));
+            }
+        }
+        Ok(())
+    }
+}
+
+fn default_rate_hz() -> f64 {
+    1.0
+}
+
 /// Every sensor error of one drive (true values).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct SensorErrors {
@@ -144,6 +238,15 @@ pub struct SensorErrors {
     pub geoid_separation_m: f64,
     /// The GNSS outage, when the drive is long enough to hold one.
     pub gnss_outage: Option<Outage>,
+    /// GNSS: σ of the white position error per horizontal axis, m.
+    #[serde(default)]
+    pub gnss_white_sigma_m: f64,
+    /// GNSS: fix rate, Hz.
+    #[serde(default = "default_rate_hz")]
+    pub gnss_rate_hz: f64,
+    /// GNSS: multipath jumps, in time order.
+    #[serde(default)]
+    pub gnss_multipath: Vec<MultipathJump>,
 }
 
 /// Residual gyro drift after the stationary bias correction, deg/s (thesis §6.4, ch. 7).
@@ -160,6 +263,19 @@ fn normal(rng: &mut impl Rng) -> f64 {
 impl SensorErrors {
     /// Draws the errors of one drive from `rng`; `t0_s` and `duration_s` place the outage.
     pub fn draw(van: &VanProfile, t0_s: f64, duration_s: f64, rng: &mut impl Rng) -> Self {
+        Self::draw_with(van, t0_s, duration_s, &GnssErrorOptions::default(), rng)
+    }
+
+    /// [`Self::draw`] with the GNSS error process of `gnss`. The draws of the default
+    /// receiver come first and unchanged, so that the other sensors' errors of a seed
+    /// do not depend on the GNSS options; multipath jumps are drawn after them.
+    pub fn draw_with(
+        van: &VanProfile,
+        t0_s: f64,
+        duration_s: f64,
+        gnss: &GnssErrorOptions,
+        rng: &mut impl Rng,
+    ) -> Self {
         let nominal = van.abs.scale_factor_m_per_pulse.to_array();
         let true_sf = nominal.map(|sf| sf * (1.0 + rng.random_range(-0.003..0.003)));
         let phase = [0; 4].map(|_| rng.random_range(0.0..1.0));
@@ -171,9 +287,30 @@ impl SensorErrors {
         let imu_clock = ClockModel { a0: t0_s + rng.random_range(0.2..0.8), a1, a2: 2.0e-11 * normal(rng) };
         let gnss_outage = (duration_s >= 200.0).then(|| {
             let start_s = (t0_s + 0.45 * duration_s).ceil();
-            let length_s = rng.random_range(45..=60) as f64;
+            let drawn_s = rng.random_range(45..=60) as f64;
+            let length_s = gnss.outage_s.map_or(drawn_s, f64::ceil);
             Outage { start_s, silent_from_s: start_s + length_s - 10.0, end_s: start_s + length_s }
         });
+        let mut gnss_multipath = Vec::new();
+        if let Some(m) = gnss.multipath {
+            let mut t = t0_s;
+            loop {
+                t += -m.every_s * (1.0 - rng.random_range(0.0..1.0f64)).ln();
+                if t >= t0_s + duration_s {
+                    break;
+                }
+                let size = m.jump_m.0 + (m.jump_m.1 - m.jump_m.0) * rng.random_range(0.0..=1.0);
+                let length = m.duration_s.0 + (m.duration_s.1 - m.duration_s.0) * rng.random_range(0.0..=1.0);
+                let dir = rng.random_range(0.0..std::f64::consts::TAU);
+                gnss_multipath.push(MultipathJump {
+                    start_s: t,
+                    end_s: t + length,
+                    east_m: size * dir.sin(),
+                    north_m: size * dir.cos(),
+                });
+                t += length;
+            }
+        }
         SensorErrors {
             wheel_scale_true_m_per_pulse: Wheels::from_array(true_sf),
             wheel_phase_pulses: Wheels::from_array(phase),
@@ -193,12 +330,15 @@ impl SensorErrors {
             imu_temp_start_c: 22.0 + rng.random_range(0.0..1.0),
             imu_clock,
             event_time_sigma_s: 2e-5,
-            gnss_sigma_horizontal_m: 0.85,
+            gnss_sigma_horizontal_m: gnss.sigma_horizontal_m.unwrap_or(0.85),
             gnss_sigma_vertical_m: 2.0,
-            gnss_tau_s: 100.0,
+            gnss_tau_s: gnss.tau_s.unwrap_or(100.0),
             gnss_speed_sigma_mps: 0.05,
             geoid_separation_m: 48.0,
             gnss_outage,
+            gnss_white_sigma_m: gnss.white_sigma_m.unwrap_or(0.0),
+            gnss_rate_hz: gnss.rate_hz.unwrap_or(1.0),
+            gnss_multipath,
         }
     }
 }

@@ -20,6 +20,7 @@
 //! Without GNSS updates the same propagation is plain dead reckoning with its growing σ.
 
 pub mod align;
+mod gnss_model;
 pub mod height;
 mod propagate;
 mod store;
@@ -28,6 +29,7 @@ use crate::gnss::{GnssMeasurement, GnssTuning};
 use crate::grid::GridModel;
 use crate::heading::BiasSample;
 use crate::kalman::{rts_each_by, update};
+pub use gnss_model::GnssEstimate;
 use nalgebra::{SMatrix, SVector};
 use propagate::propagate;
 use serde::Serialize;
@@ -145,10 +147,16 @@ pub struct FusionReport {
     pub fixes_forced: usize,
     /// Fixes outside the dead-reckoning time span.
     pub fixes_outside: usize,
-    /// Times of the rejected fixes, GPS s (first 100).
+    /// Fixes screened before the filter as standing out from their neighbours
+    /// (multipath jumps; [`GnssEstimate`]), not counted in `fixes_rejected`.
+    pub fixes_screened: usize,
+    /// Times of the rejected and screened fixes, GPS s (first 100).
     pub rejected_times_s: Vec<f64>,
     /// Gaps of more than 5 s between accepted fixes.
     pub outages: Vec<Outage>,
+    /// The GNSS error process estimated from this drive and used by the filter
+    /// (`None`: too few fixes, or the tuning's models were used as they are).
+    pub gnss_estimate: Option<GnssEstimate>,
     /// Smoothed residual gyro bias at the end, deg/s.
     pub final_gyro_bias_deg_s: f64,
     /// Smoothed odometer scale error (mean over the drive).
@@ -180,6 +188,14 @@ pub struct FusionOutput {
 
 /// Runs the filter over the epochs with the GNSS measurements (none: dead reckoning)
 /// and smooths backwards when there were updates.
+///
+/// With [`GnssTuning::estimate_from_drive`] it runs twice: a pilot pass whose GNSS
+/// model is loose and ungated (the Gauss–Markov σ of every quality tripled, so that it
+/// follows no fix closely and rejects none for being larger than the data sheet says)
+/// gives a heading good to a few hundredths of a degree; the ground distances dead
+/// reckoned along it are then compared with the fixes to estimate the drive's own
+/// GNSS error process and screen multipath jumps ([`GnssEstimate`]), and the final
+/// pass uses that estimate.
 pub fn fuse(
     inp: &DrInputs,
     init: &InitialState,
@@ -188,10 +204,109 @@ pub fn fuse(
     gnss: &GnssTuning,
     crs_grid: &mut GridModel,
 ) -> Result<FusionOutput> {
+    let dominant = dominant_quality(meas);
+    let Some((q, model)) = dominant.filter(|d| gnss.estimate_from_drive && d.1.correlated_sigma_m > 0.0)
+    else {
+        return fuse_with(inp, init, meas, noise, gnss, crs_grid, None);
+    };
+    // The pilot: loose and ungated, so that no fix can be rejected for being larger
+    // than the data sheet says (a model too tight for the drive's GNSS makes the gate
+    // reject the good fixes with the bad, and the filter wander off).
+    let mut loose = *gnss;
+    for m in [&mut loose.autonomous, &mut loose.differential, &mut loose.rtk_float, &mut loose.rtk_fixed] {
+        m.correlated_sigma_m *= PILOT_SIGMA_FACTOR;
+    }
+    loose.gate_nis = f64::INFINITY;
+    let pilot = fuse_with(inp, init, meas, noise, &loose, crs_grid, None)?;
+    // The pilot's shape: ground distances (its odometer scale applied) along its heading.
+    let k = crs_grid.factors(pilot.easting_m[0], pilot.northing_m[0])?.ground_to_grid(inp.height_m);
+    let n = inp.epochs_s.len();
+    let (mut pe, mut pn) = (Vec::with_capacity(n), Vec::with_capacity(n));
+    let (mut x, mut y) = (pilot.easting_m[0], pilot.northing_m[0]);
+    pe.push(x);
+    pn.push(y);
+    for i in 0..n.saturating_sub(1) {
+        let mid = 0.5 * (pilot.grid_heading_rad[i] + pilot.grid_heading_rad[i + 1]);
+        let d = k * inp.ground_m[i] * (1.0 + pilot.odometer_scale_error[i]);
+        x += d * mid.sin();
+        y += d * mid.cos();
+        pe.push(x);
+        pn.push(y);
+    }
+    let use_fix: Vec<bool> = meas.iter().map(|m| m.quality == q).collect();
+    let dr = |t: f64| -> Option<[f64; 2]> {
+        Some([
+            crate::resample::interpolate(inp.epochs_s, &pe, t)?,
+            crate::resample::interpolate(inp.epochs_s, &pn, t)?,
+        ])
+    };
+    let (est, screened) = gnss_model::estimate(meas, &use_fix, dr);
+    let Some(e) = est else {
+        return fuse_with(inp, init, meas, noise, gnss, crs_grid, None);
+    };
+    // Per fix: the estimated white σ, scaled by its HDOP relative to the median.
+    let mut whites: Vec<f64> =
+        meas.iter().zip(&use_fix).filter(|(_, u)| **u).map(|(m, _)| m.white_sigma_m).collect();
+    whites.sort_by(f64::total_cmp);
+    let median_white = whites[whites.len() / 2].max(1e-6);
+    let white = e.white_sigma_m.max(MIN_WHITE_SIGMA_M);
+    let white_sigma_m = meas
+        .iter()
+        .zip(&use_fix)
+        .map(|(m, u)| if *u { white * m.white_sigma_m / median_white } else { m.white_sigma_m })
+        .collect();
+    // Below a minute the fit's τ is short-changed by one drive's few correlation times
+    // more often than not (τ 35–140 s fitted on 10-minute drives of τ = 100 s); a τ too
+    // short makes the filter average the wandering error away and bend the path to it.
+    // The random-walk intensity 2σ_g²/τ that the short lags fix is kept.
+    // Above ten minutes the lags of two minutes cannot resolve τ at all (a random walk
+    // to them) and σ_g grows without bound with it; the filter then stops trusting the
+    // fixes' absolute position through outages.
+    let tau_used = e.correlation_time_s.clamp(MIN_CORRELATION_TIME_S, MAX_CORRELATION_TIME_S);
+    let sigma_used = e.correlated_sigma_m * (tau_used / e.correlation_time_s).sqrt();
+    let tuned = Tuned {
+        correlation_time_s: tau_used,
+        correlated_sigma_m: sigma_used.max(MIN_CORRELATED_SIGMA_M),
+        white_sigma_m,
+        screened,
+    };
+    let _ = model;
+    let mut out = fuse_with(inp, init, meas, noise, gnss, crs_grid, Some(&tuned))?;
+    out.report.gnss_estimate = Some(e);
+    Ok(out)
+}
+
+/// How much looser than the tuning the pilot pass's Gauss–Markov σ is.
+const PILOT_SIGMA_FACTOR: f64 = 3.0;
+
+/// The GNSS model of the final pass, from the drive's estimate.
+struct Tuned {
+    correlation_time_s: f64,
+    correlated_sigma_m: f64,
+    /// White σ per measurement, m.
+    white_sigma_m: Vec<f64>,
+    /// Measurements screened out.
+    screened: Vec<bool>,
+}
+
+/// One filter and smoother pass; `tuned` replaces the GNSS model of the commonest
+/// quality and screens fixes.
+fn fuse_with(
+    inp: &DrInputs,
+    init: &InitialState,
+    meas: &[GnssMeasurement],
+    noise: &DrNoise,
+    gnss: &GnssTuning,
+    crs_grid: &mut GridModel,
+    tuned: Option<&Tuned>,
+) -> Result<FusionOutput> {
     let n = inp.epochs_s.len();
     // One Gauss–Markov process for the wandering error: the model of the commonest quality.
-    let gm = dominant_model(meas).unwrap_or(gnss.autonomous);
-    let (tau, sigma_g) = (gm.correlation_time_s.max(1.0), gm.correlated_sigma_m);
+    let gm = dominant_quality(meas).map_or(gnss.autonomous, |d| d.1);
+    let (tau, sigma_g) = match tuned {
+        Some(t) => (t.correlation_time_s.max(1.0), t.correlated_sigma_m),
+        None => (gm.correlation_time_s.max(1.0), gm.correlated_sigma_m),
+    };
 
     let mut x = V7::zeros();
     x[E] = init.easting_m;
@@ -227,6 +342,15 @@ pub fn fuse(
         let (t0, t1) = (inp.epochs_s[i], inp.epochs_s[i + 1]);
         while j < meas.len() && meas[j].time_s <= t1 {
             let m = &meas[j];
+            let white_sigma_m = tuned.map_or(m.white_sigma_m, |t| t.white_sigma_m[j]);
+            if tuned.is_some_and(|t| t.screened[j]) {
+                report.fixes_screened += 1;
+                if report.rejected_times_s.len() < 100 {
+                    report.rejected_times_s.push(m.time_s);
+                }
+                j += 1;
+                continue;
+            }
             j += 1;
             // Shift the fix to the epoch with the interval's own displacement.
             let frac = (t1 - m.time_s) / (t1 - t0);
@@ -241,10 +365,10 @@ pub fn fuse(
             }
             let zhat = h * x;
             let nu = SVector::<f64, 2>::new(z[0] - zhat[0], z[1] - zhat[1]);
-            let mut r = SMatrix::<f64, 2, 2>::identity() * m.white_sigma_m.max(0.01).powi(2);
+            let mut r = SMatrix::<f64, 2, 2>::identity() * white_sigma_m.max(0.01).powi(2);
             if !correlated {
                 // Without a Gauss–Markov state the whole σ is white.
-                r *= 1.0 + (m.model.correlated_sigma_m / m.white_sigma_m.max(0.01)).powi(2);
+                r *= 1.0 + (m.model.correlated_sigma_m / white_sigma_m.max(0.01)).powi(2);
             }
             let mut u = update(&mut x, &mut p, nu, &h, &r, gnss.gate_nis);
             if !u.applied && u.nis.is_finite() {
@@ -331,7 +455,19 @@ pub fn fuse(
     Ok(out)
 }
 
-fn dominant_model(meas: &[GnssMeasurement]) -> Option<crate::gnss::GnssErrorModel> {
+/// Smallest white σ the filter takes from an estimate, m (a fit can find none).
+const MIN_WHITE_SIGMA_M: f64 = 0.03;
+/// Shortest correlation time the filter takes from an estimate, s.
+const MIN_CORRELATION_TIME_S: f64 = 60.0;
+/// Longest correlation time the filter takes from an estimate, s.
+const MAX_CORRELATION_TIME_S: f64 = 600.0;
+/// Smallest Gauss–Markov σ the filter takes from an estimate, m.
+const MIN_CORRELATED_SIGMA_M: f64 = 0.05;
+
+/// The commonest fix quality and its error model.
+fn dominant_quality(
+    meas: &[GnssMeasurement],
+) -> Option<(trasse_core::stream::FixQuality, crate::gnss::GnssErrorModel)> {
     let mut counts: Vec<(trasse_core::stream::FixQuality, usize, crate::gnss::GnssErrorModel)> = Vec::new();
     for m in meas {
         match counts.iter_mut().find(|c| c.0 == m.quality) {
@@ -339,7 +475,7 @@ fn dominant_model(meas: &[GnssMeasurement]) -> Option<crate::gnss::GnssErrorMode
             None => counts.push((m.quality, 1, m.model)),
         }
     }
-    counts.into_iter().max_by_key(|c| c.1).map(|c| c.2)
+    counts.into_iter().max_by_key(|c| c.1).map(|c| (c.0, c.2))
 }
 
 #[cfg(test)]

@@ -2,6 +2,8 @@
 //! seed, read back through the importer, compare with `truth.json`.
 #![allow(dead_code)]
 
+pub mod families;
+
 use std::path::{Path, PathBuf};
 use trasse_core::crs::Crs;
 use trasse_core::Trajectory;
@@ -20,9 +22,14 @@ pub fn repo_root() -> PathBuf {
 
 /// Simulates `track` (a file of examples/tracks) for `minutes` with `seed` and imports it.
 pub fn sim_drive(track: &str, seed: u64, minutes: f64) -> SimDrive {
+    sim_drive_with(track, seed, minutes, trasse_sim::GnssErrorOptions::default())
+}
+
+/// [`sim_drive`] with the GNSS error process of `gnss`.
+pub fn sim_drive_with(track: &str, seed: u64, minutes: f64, gnss: trasse_sim::GnssErrorOptions) -> SimDrive {
     let track = trasse_sim::load_track(&repo_root().join("examples/tracks").join(track)).unwrap();
     let dir = tempfile::tempdir().unwrap();
-    let opts = trasse_sim::SimOptions { seed, minutes: Some(minutes), ..Default::default() };
+    let opts = trasse_sim::SimOptions { seed, minutes: Some(minutes), gnss, ..Default::default() };
     trasse_sim::simulate_drive(&track, &opts, dir.path()).unwrap();
     let imported = trasse_import::import_drive(dir.path(), &Default::default()).unwrap();
     let truth = trasse_sim::Truth::read(&dir.path().join("truth.json")).unwrap();

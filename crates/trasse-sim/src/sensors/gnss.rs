@@ -1,8 +1,11 @@
-//! Low-cost GNSS receiver: GGA and RMC sentences at 1 Hz (GPS1.NMEA).
+//! Low-cost GNSS receiver: GGA and RMC sentences at 1 Hz (or the rate of
+//! [`SensorErrors::gnss_rate_hz`]) (GPS1.NMEA).
 //!
 //! The position error is a first-order Gauss–Markov process per axis (east, north,
-//! up): `e[k+1] = φ·e[k] + σ·√(1 − φ²)·w`, `φ = exp(−1 s/τ)`, started from its
-//! stationary distribution — the slowly wandering error of a single-frequency receiver.
+//! up): `e[k+1] = φ·e[k] + σ·√(1 − φ²)·w`, `φ = exp(−Δt/τ)`, started from its
+//! stationary distribution — the slowly wandering error of a single-frequency receiver —
+//! plus, where the errors say so, a white part per horizontal axis and multipath jumps
+//! (constant offsets for a while).
 //! HDOP and the satellite count vary slowly. During the outage the receiver first
 //! reports fix quality 0 (GGA) / status V (RMC), then falls silent for its last 10 s.
 //! UTC = GPS − 18 s; sentences end with CR LF as NMEA 0183 prescribes.
@@ -66,7 +69,8 @@ pub fn write_nmea(
     rng: &mut impl Rng,
     w: &mut impl Write,
 ) -> Result<GnssOutput, WriteError> {
-    let phi = (-1.0 / err.gnss_tau_s).exp();
+    let rate_hz = err.gnss_rate_hz;
+    let phi = (-1.0 / (rate_hz * err.gnss_tau_s)).exp();
     let drive_sigma = (1.0 - phi * phi).sqrt();
     let sig = [err.gnss_sigma_horizontal_m, err.gnss_sigma_horizontal_m, err.gnss_sigma_vertical_m];
     let mut e: [f64; 3] = std::array::from_fn(|i| sig[i] * rng.sample::<f64, _>(StandardNormal));
@@ -75,11 +79,14 @@ pub fn write_nmea(
     let mut line = String::with_capacity(128);
     let (mut hms, mut date) = (String::with_capacity(12), String::with_capacity(8));
     let mut last_cog = drive.state(drive.t0_s).heading_true_rad.to_degrees();
-    let mut g = drive.t0_s.ceil();
-    while g <= drive.t_end_s() {
-        let epoch_g = g;
-        g += 1.0;
-        if epoch_g > drive.t0_s.ceil() {
+    let first = drive.t0_s.ceil();
+    // Epoch k at first + k/rate (exact integers at 1 Hz, no accumulated rounding).
+    for k in 0u64.. {
+        let epoch_g = first + k as f64 / rate_hz;
+        if epoch_g > drive.t_end_s() {
+            break;
+        }
+        if k > 0 {
             for (i, ei) in e.iter_mut().enumerate() {
                 *ei = phi * *ei + sig[i] * drive_sigma * rng.sample::<f64, _>(StandardNormal);
             }
@@ -92,6 +99,14 @@ pub fn write_nmea(
         let utc = gps_to_utc(gps_week, epoch_g);
         hms.clear();
         let _ = write!(hms, "{:02}{:02}{:05.2}", utc.hour, utc.minute, utc.second);
+        // Multipath and white error on top of the wandering one (drawn only when the
+        // errors have them, so that the default receiver's draws stay as they were).
+        let jump = err.gnss_multipath.iter().find(|j| epoch_g >= j.start_s && epoch_g < j.end_s);
+        let (mut ex, mut ey) = jump.map_or((0.0, 0.0), |j| (j.east_m, j.north_m));
+        if err.gnss_white_sigma_m > 0.0 {
+            ex += err.gnss_white_sigma_m * rng.sample::<f64, _>(StandardNormal);
+            ey += err.gnss_white_sigma_m * rng.sample::<f64, _>(StandardNormal);
+        }
         date.clear();
         let _ = write!(date, "{:02}{:02}{:02}", utc.day, utc.month, utc.year.rem_euclid(100));
         line.clear();
@@ -106,7 +121,7 @@ pub fn write_nmea(
             continue;
         }
         let s = drive.state(epoch_g);
-        let (lat, lon) = drive.crs.to_geographic(s.easting_m + e[0], s.northing_m + e[1])?;
+        let (lat, lon) = drive.crs.to_geographic(s.easting_m + e[0] + ex, s.northing_m + e[1] + ey)?;
         let tau = epoch_g - drive.t0_s;
         let hdop = 1.1 + 0.35 * (std::f64::consts::TAU * tau / 600.0 + hdop_phase).sin();
         let sats = (13.0 - 4.0 * hdop).round().clamp(4.0, 12.0) as u32;
@@ -135,7 +150,7 @@ pub fn write_nmea(
         out.gga += 1;
         out.gga_fix += 1;
         out.rmc += 1;
-        out.errors.push([epoch_g, e[0], e[1], e[2]]);
+        out.errors.push([epoch_g, e[0] + ex, e[1] + ey, e[2]]);
     }
     Ok(out)
 }
