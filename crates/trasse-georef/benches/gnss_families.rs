@@ -25,8 +25,8 @@ fn main() {
     };
     let verbose = std::env::var("VERBOSE").is_ok_and(|v| v != "0");
     println!(
-        "{:<14} {:>6} {:>6} {:>6} | {:>6} {:>6} | {:>6} {:>6} | {:>6} | {}",
-        "family", "shape", "mean", "goal", "hdg°", "mean", "abs/raw", "mean", "growth", "pass"
+        "{:<14} {:>6} {:>6} {:>6} | {:>6} {:>6} | {:>6} {:>6} | {:>6} | pass",
+        "family", "shape", "mean", "goal", "hdg°", "mean", "abs/raw", "mean", "growth"
     );
     let mut all_pass = true;
     for f in all_families() {

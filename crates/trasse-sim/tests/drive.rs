@@ -386,3 +386,50 @@ fn errors_leave_no_half_written_drive() {
     assert_eq!(names, ["drive"]);
     assert_eq!(std::fs::read(&out).unwrap(), b"x");
 }
+
+#[test]
+fn gnss_error_options_set_rate_white_noise_outage_and_multipath() {
+    // Issue 16's families: 5 Hz, σ 1.2 m / τ 100 s + 0.3 m white, a 90 s outage, jumps.
+    let track = load_track(&common::example_track("thesis-ch5.toml")).unwrap();
+    let gnss = trasse_sim::GnssErrorOptions {
+        sigma_horizontal_m: Some(1.2),
+        tau_s: Some(100.0),
+        white_sigma_m: Some(0.3),
+        rate_hz: Some(5.0),
+        outage_s: Some(90.0),
+        multipath: Some(trasse_sim::MultipathOptions::default()),
+    };
+    let o = SimOptions { minutes: Some(6.0), gnss, ..opts(4) };
+    let (_dir, summary, truth) = common::simulate(&track, &o);
+    let e = &truth.errors;
+    assert_eq!((e.gnss_rate_hz, e.gnss_white_sigma_m, e.gnss_sigma_horizontal_m), (5.0, 0.3, 1.2));
+    let outage = e.gnss_outage.unwrap();
+    assert_eq!(outage.end_s - outage.start_s, 90.0);
+    // 5 fixes a second outside the outage.
+    let fixes = summary.file("GPS1.NMEA").unwrap().part("GGA fix").unwrap() as f64;
+    let expected = 5.0 * (truth.duration_s - 90.0);
+    assert!((fixes - expected).abs() <= 10.0, "{fixes} fixes, expected ≈ {expected}");
+    // Multipath: jumps of 2–10 m lasting 5–30 s, and the recorded errors hold them.
+    assert!(!e.gnss_multipath.is_empty());
+    for j in &e.gnss_multipath {
+        let size = j.east_m.hypot(j.north_m);
+        assert!((2.0..=10.0).contains(&size) && (5.0..=30.0).contains(&(j.end_s - j.start_s)), "{j:?}");
+    }
+    // White part: successive 0.2 s differences are ≈ √2·0.3 m per axis, far more than
+    // the Gauss–Markov part moves in 0.2 s (1.2·√(2·0.2/100) = 0.08 m).
+    let steps: Vec<f64> = truth
+        .gnss_error_m
+        .windows(2)
+        .filter(|w| (w[1][0] - w[0][0] - 0.2).abs() < 1e-6)
+        .filter(|w| !e.gnss_multipath.iter().any(|j| w[1][0] >= j.start_s - 1.0 && w[0][0] < j.end_s + 1.0))
+        .map(|w| w[1][1] - w[0][1])
+        .collect();
+    let sd = (steps.iter().map(|d| d * d).sum::<f64>() / steps.len() as f64).sqrt();
+    assert!((sd - 0.3 * 2f64.sqrt()).abs() < 0.05, "step σ {sd} from {} steps", steps.len());
+    // Bad options are refused.
+    let bad =
+        SimOptions { gnss: trasse_sim::GnssErrorOptions { rate_hz: Some(0.0), ..Default::default() }, ..o };
+    let out = tempfile::tempdir().unwrap();
+    let err = trasse_sim::simulate_drive(&track, &bad, out.path()).unwrap_err();
+    assert!(err.to_string().contains("rate_hz"), "{err}");
+}

@@ -112,6 +112,10 @@ fn summary(r: &GeorefReport, out: &std::path::Path) -> String {
                 s += &format!(", longest {:.0} s (σ ≤ {:.2} m)", o.end_s - o.start_s, o.max_sigma_m);
             }
             s.push('\n');
+            if let Some(e) = &f.gnss_estimate {
+                s += &e.describe();
+                s.push('\n');
+            }
         }
     }
     if !r.gaps.is_empty() {

@@ -49,6 +49,24 @@ pub struct Args {
     /// For a LandXML or IFC --track: CRS of its coordinates when the file names none (e.g. EPSG:25832)
     #[arg(long, value_name = "CRS")]
     pub crs: Option<String>,
+    /// GNSS: σ of the Gauss–Markov position error per horizontal axis, m (default 0.85)
+    #[arg(long, value_name = "M")]
+    pub gnss_sigma: Option<f64>,
+    /// GNSS: correlation time of that error, s (default 100)
+    #[arg(long, value_name = "S")]
+    pub gnss_tau: Option<f64>,
+    /// GNSS: σ of a white position error per horizontal axis, m (default 0)
+    #[arg(long, value_name = "M")]
+    pub gnss_white: Option<f64>,
+    /// GNSS: fix rate, Hz (default 1)
+    #[arg(long, value_name = "HZ")]
+    pub gnss_rate: Option<f64>,
+    /// GNSS: length of the outage, s (default 45–60; drives of 200 s and more have one)
+    #[arg(long, value_name = "S")]
+    pub gnss_outage: Option<f64>,
+    /// GNSS: multipath jumps of 2–10 m for 5–30 s, one every 2 minutes on average
+    #[arg(long)]
+    pub gnss_multipath: bool,
 }
 
 /// Bad input from the simulator becomes [`BadInput`] (exit code 2).
@@ -103,6 +121,14 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
         seed: args.seed,
         minutes: args.minutes,
         imu_binary: args.imu_binary,
+        gnss: trasse_sim::GnssErrorOptions {
+            sigma_horizontal_m: args.gnss_sigma,
+            tau_s: args.gnss_tau,
+            white_sigma_m: args.gnss_white,
+            rate_hz: args.gnss_rate,
+            outage_s: args.gnss_outage,
+            multipath: args.gnss_multipath.then(trasse_sim::MultipathOptions::default),
+        },
         ..SimOptions::default()
     };
     let summary = trasse_sim::simulate_drive(&track, &options, &args.out).map_err(sim_error)?;

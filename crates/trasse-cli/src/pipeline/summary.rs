@@ -108,6 +108,9 @@ pub fn notes(warnings: Vec<String>, d: &DriveDiagnostics, g: &GeorefReport) -> V
             f.outages.len(),
             f.mean_odometer_scale_error
         ));
+        if let Some(e) = &f.gnss_estimate {
+            out.push(format!("georef: {}", e.describe()));
+        }
     }
     if !g.gaps.is_empty() {
         out.push(format!("georef: {} ABS gaps bridged by the accelerometer", g.gaps.len()));

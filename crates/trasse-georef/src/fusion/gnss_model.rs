@@ -69,6 +69,22 @@ pub struct GnssEstimate {
     pub screened: usize,
 }
 
+impl GnssEstimate {
+    /// One line for a summary: the estimated process and what was screened.
+    pub fn describe(&self) -> String {
+        format!(
+            "GNSS error estimated from the drive: white σ {:.2} m, Gauss–Markov σ {:.2} m, τ {:.0} s{} per axis \
+             ({} fixes; {} screened as multipath)",
+            self.white_sigma_m,
+            self.correlated_sigma_m,
+            self.correlation_time_s,
+            if self.correlation_time_resolved { "" } else { " (not resolved: longer)" },
+            self.fixes,
+            self.screened
+        )
+    }
+}
+
 /// Grid of τ, s: logarithmic from 3 s to 3000 s.
 fn tau_grid() -> impl Iterator<Item = f64> {
     (0..=45).map(|i| 3.0 * 10f64.powf(i as f64 / 15.0))

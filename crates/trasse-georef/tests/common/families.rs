@@ -104,6 +104,7 @@ pub struct FamilyRun {
     /// Largest error inside the longest outage minus the smaller error at its ends, m.
     pub outage_growth_m: f64,
     pub georef: Georeferenced,
+    pub truth: trasse_sim::Truth,
 }
 
 /// Simulates, imports and fuses one drive of `family` with `seed`, the SBET removed.
@@ -173,5 +174,5 @@ pub fn run_family(family: &Family, seed: u64) -> FamilyRun {
                 .fold(0.0, f64::max);
             inside - err_at(o.start_s).min(err_at(o.end_s))
         });
-    FamilyRun { accuracy, raw_rms_m: rms(&raw), outage_growth_m, georef: g }
+    FamilyRun { accuracy, raw_rms_m: rms(&raw), outage_growth_m, georef: g, truth: d.truth }
 }
