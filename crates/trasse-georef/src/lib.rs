@@ -27,7 +27,11 @@
 //!    Kalman filter over position, heading, residual gyro bias (anchored by a zero-rate
 //!    update at every stop), odometer scale and the time-correlated GNSS error, NMEA
 //!    fixes weighted by HDOP and quality ([`gnss`]), innovation gating, an RTS backward
-//!    pass ([`kalman`]); heights by a small filter of their own.
+//!    pass ([`kalman`]); heights by a small filter of their own. The GNSS error process
+//!    (white σ, Gauss–Markov σ and τ) is estimated from each drive — the fixes against
+//!    the path a loose pilot pass dead-reckons — and multipath jumps are screened
+//!    before the final pass ([`fusion::GnssEstimate`]), so that GNSS sets where the
+//!    road is and the wheels and gyro its shape ([`diagnostics`] measures both).
 //! 7. **Height datum** ([`pipeline::apply_height_datum`]): orthometric heights by the
 //!    receiver's geoid separation (GGA), or by the EGM96 geoid ([`geoid`]) where the
 //!    GNSS reports none.

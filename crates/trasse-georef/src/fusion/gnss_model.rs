@@ -63,6 +63,11 @@ pub struct GnssEstimate {
     pub dr_velocity_error_mps: f64,
     /// RMS misfit of the variogram, relative.
     pub misfit: f64,
+    /// The Gauss–Markov σ the filter took, m: the fit's, with τ clamped to
+    /// 60–600 s and the random-walk intensity `2σ_g²/τ` of the short lags kept.
+    pub filter_correlated_sigma_m: f64,
+    /// The correlation time the filter took, s.
+    pub filter_correlation_time_s: f64,
     /// Fixes the estimate used.
     pub fixes: usize,
     /// Fixes screened as standing out from their neighbours (multipath).
@@ -73,12 +78,14 @@ impl GnssEstimate {
     /// One line for a summary: the estimated process and what was screened.
     pub fn describe(&self) -> String {
         format!(
-            "GNSS error estimated from the drive: white σ {:.2} m, Gauss–Markov σ {:.2} m, τ {:.0} s{} per axis \
-             ({} fixes; {} screened as multipath)",
+            "GNSS error estimated from the drive: white σ {:.2} m, Gauss–Markov σ {:.2} m, τ {:.0} s{} per axis, \
+             filtered as σ {:.2} m, τ {:.0} s ({} fixes; {} screened as multipath)",
             self.white_sigma_m,
             self.correlated_sigma_m,
             self.correlation_time_s,
             if self.correlation_time_resolved { "" } else { " (not resolved: longer)" },
+            self.filter_correlated_sigma_m,
+            self.filter_correlation_time_s,
             self.fixes,
             self.screened
         )
@@ -188,6 +195,8 @@ pub(super) fn estimate(
         correlation_time_resolved: tau < top * 0.99,
         dr_velocity_error_mps: c[2].sqrt(),
         misfit: (sse / lags.len() as f64).sqrt(),
+        filter_correlated_sigma_m: (c[1] / 2.0).sqrt(),
+        filter_correlation_time_s: tau,
         fixes: idx.len() - n_screened,
         screened: n_screened,
     };

@@ -272,7 +272,11 @@ pub fn fuse(
     };
     let _ = model;
     let mut out = fuse_with(inp, init, meas, noise, gnss, crs_grid, Some(&tuned))?;
-    out.report.gnss_estimate = Some(e);
+    out.report.gnss_estimate = Some(GnssEstimate {
+        filter_correlated_sigma_m: tuned.correlated_sigma_m,
+        filter_correlation_time_s: tuned.correlation_time_s,
+        ..e
+    });
     Ok(out)
 }
 
