@@ -10,6 +10,14 @@
 //! with the tuning's per-quality models (no estimate, no screen: before issue 16),
 //! `TRUE_MODEL=1` with the simulated truth's σ, τ and white σ, `DR_ONLY=1` dead
 //! reckons from the SBET's start without GNSS.
+//!
+//! Measured (this machine, seeds 1–8, worst / mean shape error over 60 s windows) on
+//! the issue's drive (σ 1.2 m, τ 100 s, 0.3 m white): dead reckoning alone from the
+//! SBET 0.427 / 0.338 m (heading RMS 0.087°: a heading error δψ alone gives
+//! ≈ 173 m·δψ over a 600 m window); fused with the fixed models 0.164 / 0.110 m,
+//! with the simulated truth's model 0.159 / 0.107 m, with the drive's estimate
+//! 0.161 / 0.111 m. The shape is the heading's: what is left is the gyro-bias walk
+//! against the wandering GNSS error, which even the exact model does not beat.
 
 #[path = "../tests/common/mod.rs"]
 mod common;

@@ -205,8 +205,7 @@ pub fn fuse(
     crs_grid: &mut GridModel,
 ) -> Result<FusionOutput> {
     let dominant = dominant_quality(meas);
-    let Some((q, model)) = dominant.filter(|d| gnss.estimate_from_drive && d.1.correlated_sigma_m > 0.0)
-    else {
+    let Some((q, _)) = dominant.filter(|d| gnss.estimate_from_drive && d.1.correlated_sigma_m > 0.0) else {
         return fuse_with(inp, init, meas, noise, gnss, crs_grid, None);
     };
     // The pilot: loose and ungated, so that no fix can be rejected for being larger
@@ -270,7 +269,6 @@ pub fn fuse(
         white_sigma_m,
         screened,
     };
-    let _ = model;
     let mut out = fuse_with(inp, init, meas, noise, gnss, crs_grid, Some(&tuned))?;
     out.report.gnss_estimate = Some(GnssEstimate {
         filter_correlated_sigma_m: tuned.correlated_sigma_m,
