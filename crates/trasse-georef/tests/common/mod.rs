@@ -86,46 +86,31 @@ pub fn rms(v: &[f64]) -> f64 {
     (v.iter().map(|x| x * x).sum::<f64>() / v.len().max(1) as f64).sqrt()
 }
 
-/// Horizontal RMS, shape RMS (mean error removed per 60 s window) and heading RMS
-/// (while moving faster than 1 m/s).
+/// Horizontal RMS, shape RMS (mean error removed per 60 s window,
+/// [`trasse_georef::diagnostics::shape_rms_m`]) and heading RMS (while moving faster
+/// than 1 m/s).
 pub fn accuracy(traj: &Trajectory, truth: &TruthSeries) -> Accuracy {
     let mut h = Vec::new();
-    let mut shape = Vec::new();
+    let mut errors = Vec::new();
     let mut head = Vec::new();
     let mut height = Vec::new();
-    let mut window: Vec<(f64, f64)> = Vec::new();
-    let mut w_start = f64::NAN;
-    let flush = |window: &mut Vec<(f64, f64)>, shape: &mut Vec<f64>| {
-        if window.is_empty() {
-            return;
-        }
-        let k = window.len() as f64;
-        let me = window.iter().map(|x| x.0).sum::<f64>() / k;
-        let mn = window.iter().map(|x| x.1).sum::<f64>() / k;
-        shape.extend(window.iter().map(|x| (x.0 - me).hypot(x.1 - mn)));
-        window.clear();
-    };
     for ep in &traj.epochs {
         let Some((de, dn)) = truth.error(ep.time_s, ep.easting_m, ep.northing_m) else { continue };
         h.push(de.hypot(dn));
         if let Some(dh) = truth.height_error(ep.time_s, ep.height_m).filter(|d| d.is_finite()) {
             height.push(dh);
         }
-        if w_start.is_nan() || ep.time_s - w_start >= 60.0 {
-            flush(&mut window, &mut shape);
-            w_start = ep.time_s;
-        }
-        window.push((de, dn));
+        errors.push((ep.time_s, de, dn));
         if truth.speed(ep.time_s) > 1.0 && ep.heading_rad.is_finite() {
             if let Some(dh) = truth.heading_error(ep.time_s, ep.heading_rad) {
                 head.push(dh.to_degrees());
             }
         }
     }
-    flush(&mut window, &mut shape);
+    use trasse_georef::diagnostics::{shape_rms_m, SHAPE_WINDOW_S};
     Accuracy {
         horizontal_rms_m: rms(&h),
-        shape_rms_m: rms(&shape),
+        shape_rms_m: shape_rms_m(&errors, SHAPE_WINDOW_S),
         heading_rms_deg: rms(&head),
         height_rms_m: rms(&height),
     }
