@@ -45,7 +45,7 @@ use serde::Deserialize;
 use std::path::{Path, PathBuf};
 use trasse_core::alignment::ElementSpec;
 use trasse_core::crs::Crs;
-use trasse_core::{Alignment, Pose, Profile, Pvi};
+use trasse_core::{Alignment, ElementKind, Pose, Profile, Pvi};
 
 /// A drivable track: the horizontal alignment (grid coordinates of `crs`) and its profile.
 #[derive(Debug, Clone, PartialEq)]
@@ -96,6 +96,32 @@ impl Track {
     pub fn length_m(&self) -> f64 {
         self.alignment.length_m()
     }
+}
+
+/// The horizontal alignment `base` driven `copies` times in a row, every other copy
+/// mirrored (curvatures negated), so that the road winds on instead of circling back
+/// over itself: the long drives of the benchmarks and the GNSS-family tests. Starts at
+/// `base`'s start pose, station 0; no profile.
+pub fn repeat_mirrored(base: &Alignment, copies: usize, name: &str) -> Result<Alignment, SimError> {
+    let mut specs = Vec::with_capacity(copies * base.elements.len());
+    for copy in 0..copies {
+        let sign = if copy % 2 == 0 { 1.0 } else { -1.0 };
+        for e in &base.elements {
+            let (k0, k1) = (sign * e.curvature_start_per_m, sign * e.curvature_end_per_m);
+            specs.push(match e.kind {
+                ElementKind::Line => ElementSpec::Line { length_m: e.length_m },
+                ElementKind::Arc => ElementSpec::Arc { length_m: e.length_m, curvature_per_m: k0 },
+                ElementKind::Clothoid => ElementSpec::Clothoid {
+                    length_m: e.length_m,
+                    curvature_start_per_m: k0,
+                    curvature_end_per_m: k1,
+                },
+            });
+        }
+    }
+    let start =
+        base.elements.first().ok_or_else(|| SimError::Option("the alignment has no elements".into()))?;
+    Alignment::from_chain(name, start.start, 0.0, &specs).map_err(|e| SimError::Option(e.to_string()))
 }
 
 /// Largest heading change at an element joint that a simulated van drives through, deg:

@@ -5,8 +5,7 @@
 //! 36 000 ABS records (10 Hz), 3 600 NMEA epochs (1 Hz), an SBET at 50 Hz.
 
 use std::path::Path;
-use trasse_core::alignment::ElementSpec;
-use trasse_core::{Alignment, ElementKind, Profile, Pvi};
+use trasse_core::{Profile, Pvi};
 use trasse_sim::{load_track, simulate_drive, DriveSummary, SimOptions, Track};
 
 /// Copies of the thesis track in the long road.
@@ -19,24 +18,7 @@ pub fn long_track() -> Track {
     let thesis =
         load_track(&Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/tracks/thesis-ch5.toml"))
             .expect("the thesis track loads");
-    let mut specs = Vec::new();
-    for copy in 0..COPIES {
-        let sign = if copy % 2 == 0 { 1.0 } else { -1.0 };
-        for e in &thesis.alignment.elements {
-            let (k0, k1) = (sign * e.curvature_start_per_m, sign * e.curvature_end_per_m);
-            specs.push(match e.kind {
-                ElementKind::Line => ElementSpec::Line { length_m: e.length_m },
-                ElementKind::Arc => ElementSpec::Arc { length_m: e.length_m, curvature_per_m: k0 },
-                ElementKind::Clothoid => ElementSpec::Clothoid {
-                    length_m: e.length_m,
-                    curvature_start_per_m: k0,
-                    curvature_end_per_m: k1,
-                },
-            });
-        }
-    }
-    let start = thesis.alignment.elements[0].start;
-    let mut a = Alignment::from_chain("long", start, 0.0, &specs).expect("a valid chain");
+    let mut a = trasse_sim::track::repeat_mirrored(&thesis.alignment, COPIES, "long").expect("a valid chain");
     let end = a.sta_end_m();
     let mut pvis =
         vec![Pvi { station_m: 0.0, elevation_m: 250.0, curve_length_m: 0.0, sigma_elevation_m: None }];

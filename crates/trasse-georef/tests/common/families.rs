@@ -22,27 +22,8 @@ pub struct Family {
 /// (the road never crosses itself): one stop at 55 % and one at the end, so the gyro
 /// bias goes unanchored for half an hour (as the CLI's long benchmark drive).
 pub fn long_track(copies: usize) -> trasse_sim::Track {
-    use trasse_core::alignment::ElementSpec;
-    use trasse_core::{Alignment, ElementKind};
     let thesis = trasse_sim::load_track(&repo_root().join("examples/tracks/thesis-ch5.toml")).unwrap();
-    let mut specs = Vec::new();
-    for copy in 0..copies {
-        let sign = if copy % 2 == 0 { 1.0 } else { -1.0 };
-        for e in &thesis.alignment.elements {
-            let (k0, k1) = (sign * e.curvature_start_per_m, sign * e.curvature_end_per_m);
-            specs.push(match e.kind {
-                ElementKind::Line => ElementSpec::Line { length_m: e.length_m },
-                ElementKind::Arc => ElementSpec::Arc { length_m: e.length_m, curvature_per_m: k0 },
-                ElementKind::Clothoid => ElementSpec::Clothoid {
-                    length_m: e.length_m,
-                    curvature_start_per_m: k0,
-                    curvature_end_per_m: k1,
-                },
-            });
-        }
-    }
-    let start = thesis.alignment.elements[0].start;
-    let a = Alignment::from_chain("long", start, 0.0, &specs).unwrap();
+    let a = trasse_sim::track::repeat_mirrored(&thesis.alignment, copies, "long").unwrap();
     trasse_sim::Track::from_alignment(a, &thesis.crs).unwrap()
 }
 
