@@ -576,6 +576,10 @@ fn sequential_init(chain: &mut Chain, pts: &Points, feet: &mut [f64], estimate_b
     let (mut at, mut x_at, mut sta_at) = (0usize, chain.start, 0.0);
     let mut feet = LaggingFeet { feet, frontier: 0, pending: 0.0 };
     let mut lo = 0;
+    // Cost per point of the windows so far, and the pieces the last window fitted
+    // beyond what it kept (from index `lo` on): the start of a retry.
+    let mut costs: Vec<f64> = vec![];
+    let mut tail: Vec<Piece> = vec![];
     while lo < k_n {
         // Each later window starts INIT_BACK pieces behind `lo`, from the chain's own
         // state there (held): the pieces behind absorb what the chain so far left
@@ -605,7 +609,34 @@ fn sequential_init(chain: &mut Chain, pts: &Points, feet: &mut [f64], estimate_b
                 free_start_kappa: w0 == 0 && w.start_kappa_free(),
                 fixed_start: w0 > 0,
             };
-            let o = fit(&mut w, pts, &idx, &mut wfeet, &setup, INIT_MAX_ITERATIONS);
+            let mut o = fit(&mut w, pts, &idx, &mut wfeet, &setup, INIT_MAX_ITERATIONS);
+            let per_point = |o: &crate::fit::FitOutcome| o.eval.cost / (b - a) as f64;
+            if !tail.is_empty()
+                && per_point(&o)
+                    > INIT_RETRY_RATIO * median(&costs[costs.len().saturating_sub(INIT_RETRY_OF)..])
+            {
+                // A window that began metres off can settle in a wrong basin (on a coil
+                // crossing itself every 1.3 km, bench family `loops`, at 135 times the
+                // noise, and model selection took 7.7 s instead of 1.1 s to repair it):
+                // again from the pieces the window before fitted here.
+                let mut retry = chain.window(w0, hi, x_at);
+                let from = lo - w0;
+                let to = (from + tail.len()).min(retry.pieces.len());
+                retry.pieces[from..to].copy_from_slice(&tail[..to - from]);
+                let mut retry_feet: Vec<f64> = feet.feet[a..b].iter().map(|f| f - s0).collect();
+                let r = fit(&mut retry, pts, &idx, &mut retry_feet, &setup, INIT_MAX_ITERATIONS);
+                crate::debug::log(|| {
+                    format!(
+                        "init window {w0}..{hi}: cost/point {:.3e}, from the last window's pieces {:.3e}",
+                        per_point(&o),
+                        per_point(&r)
+                    )
+                });
+                if r.eval.cost < o.eval.cost {
+                    (w, wfeet, o) = (retry, retry_feet, r);
+                }
+            }
+            costs.push(per_point(&o));
             if crate::debug::enabled() {
                 eprintln!(
                     "init window {w0}..{hi} at {s0:.0} m: {} points, cost/point {:.3e}, {} it",
@@ -622,6 +653,7 @@ fn sequential_init(chain: &mut Chain, pts: &Points, feet: &mut [f64], estimate_b
             // next window refits the rest from there. The last window keeps everything.
             let keep_to = if hi == k_n { hi } else { lo + INIT_WINDOW / 2 };
             let keep = keep_to - w0;
+            tail = w.pieces[keep..].to_vec();
             let keep_end_old = sta_of(keep_to);
             chain.pieces[w0..keep_to].copy_from_slice(&w.pieces[..keep]);
             let keep_end_new = s0 + w.pieces[..keep].iter().map(|p| p.length_m).sum::<f64>();
@@ -633,6 +665,8 @@ fn sequential_init(chain: &mut Chain, pts: &Points, feet: &mut [f64], estimate_b
             }
             // Points further on keep their place relative to the kept pieces' end.
             feet.shift_from(c, keep_end_new - keep_end_old);
+        } else {
+            tail.clear();
         }
         if hi == k_n {
             break;
@@ -680,6 +714,24 @@ impl LaggingFeet<'_> {
         self.feet[from..self.frontier].iter_mut().for_each(|f| *f += shift_m);
         self.pending += shift_m;
     }
+}
+
+/// A window of [`sequential_init`] whose cost per point ends above this many times the
+/// median of the [`INIT_RETRY_OF`] windows before it is fitted again from the pieces the window before
+/// fitted there (the better of the two is kept).
+const INIT_RETRY_RATIO: f64 = 10.0;
+
+/// Windows before it that a window of [`sequential_init`] is compared with.
+const INIT_RETRY_OF: usize = 15;
+
+/// The median of `values` (`+∞` when there are none).
+fn median(values: &[f64]) -> f64 {
+    if values.is_empty() {
+        return f64::INFINITY;
+    }
+    let mut v = values.to_vec();
+    v.sort_by(f64::total_cmp);
+    v[v.len() / 2]
 }
 
 /// Pieces behind its first new piece that each window of [`sequential_init`] refits.
