@@ -15,7 +15,8 @@ at its end), m; sigmaLength_m = 1-sigma of the element length, m; sigmaPosition_
 of the start point's horizontal position (root of the easting and northing variances), m; residualRms_m = RMS of the orthogonal \
 distances of the fitted trajectory points to the element, m; points = trajectory points fitted; \
 designCheck = verdict of the design-guideline check; the sigmas are those of the least-squares fit under \
-the correlated noise its residuals show (scaled by their autocorrelation time), sigmaPosition_m at least the \
+the correlated noise its residuals show (scaled by their autocorrelation time; raised to those under the \
+noise process identified from the trajectory where it drifts), sigmaPosition_m at least the \
 trajectory's own stated sigma there";
 
 /// `Property@label`s of the quality feature, in writing order.

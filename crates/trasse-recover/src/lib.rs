@@ -44,8 +44,10 @@
 //!    [`RecoverOptions::min_grade_change_percent`] or 3σ merge) and **design checks**
 //!    ([`design`], RAS-L table `schemas/design-speed-ras-l.toml`).
 //! 8. **σ's**: the least-squares covariance scaled by the a-posteriori variance factor
-//!    and by the integrated autocorrelation time of the residuals (Sokal's window), the
-//!    start positions never below the trajectory's own σ there
+//!    and by the integrated autocorrelation time of the residuals (Sokal's window),
+//!    raised to those of an element-local least-squares sandwich under the identified
+//!    correlated noise (Gauss–Markov, heading random walk), the start positions never
+//!    below the trajectory's own σ there
 //!    ([`trasse_core::alignment::ElementQuality`] says what each one is).
 //!
 //! Entry points: [`recover`] for a [`Trajectory`], [`recover_points`] for plain series;
@@ -291,8 +293,10 @@ pub struct Recovery {
     pub iterations: usize,
     /// Blocks the track was recovered in (1: as a whole; see [`RecoverOptions::block_points`]).
     pub blocks: usize,
-    /// The noise identified from the trajectory's residuals (what decided
-    /// [`HeadingBias::Auto`]); `None` when heading bias was forced on or off.
+    /// The noise identified from the trajectory's residuals: what decides
+    /// [`HeadingBias::Auto`] and raises the σ's of [`trasse_core::alignment::ElementQuality`] under a
+    /// correlated process (identified in every heading-bias mode; `None` only for a
+    /// recovery not made by [`recover`] or [`recover_points`]).
     pub noise: Option<NoiseEstimate>,
 }
 

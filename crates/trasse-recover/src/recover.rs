@@ -282,14 +282,13 @@ pub(crate) fn run(input: &Input, opts: &RecoverOptions) -> Result<Recovery> {
     let sigma_cells = cell_sigmas(&kappa_cells, sigma_k, lag);
     let min_cells = ((opts.min_element_m / step).ceil() as usize).max(2);
     let prep = Prepared { origin, c, obs, kappa_cells, sigma_cells, step, min_cells, sigma_k, lag };
-    // The noise model follows the data, not the trajectory's source label.
-    let (dead_reckoning, noise) = match opts.heading_bias {
-        HeadingBias::Off => (false, None),
-        HeadingBias::Estimate => (true, None),
-        HeadingBias::Auto => {
-            let noise = noise::identify(&prep, opts);
-            (noise.kind == crate::NoiseKind::HeadingRandomWalk, Some(noise))
-        }
+    // The noise model follows the data, not the trajectory's source label; it is
+    // identified whatever the heading-bias mode, for the σ's (`apply_process`).
+    let noise = noise::identify(&prep, opts);
+    let dead_reckoning = match opts.heading_bias {
+        HeadingBias::Off => false,
+        HeadingBias::Estimate => true,
+        HeadingBias::Auto => noise.kind == crate::NoiseKind::HeadingRandomWalk,
     };
     let bias_visible = dead_reckoning && {
         let segs =
@@ -328,7 +327,8 @@ pub(crate) fn run(input: &Input, opts: &RecoverOptions) -> Result<Recovery> {
         blocks::fit_in_blocks(&prep, opts).unwrap_or_else(|| fit_with_fallback(&prep, opts))
     };
     let mut rec = finish(input, opts, &prep, fitted)?;
-    rec.noise = noise;
+    uncertainty::apply_process(&mut rec, &noise);
+    rec.noise = Some(noise);
     Ok(rec)
 }
 

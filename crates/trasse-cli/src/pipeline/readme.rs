@@ -95,8 +95,9 @@ pub fn readme_text(p: &Processed, files: &[String]) -> String {
     o.push_str(
         "\nWhat each sigma (σ) is: all are 1-sigma standard deviations estimated by the recovery's \
          least-squares fit (scaled by its residuals' variance and by their autocorrelation time: \
-         errors correlated along the drive count as fewer independent ones), in the unit of the \
-         quantity.\n\
+         errors correlated along the drive count as fewer independent ones; raised where the noise \
+         identified from the drive is a slow wander or a dead-reckoned drift, which the fit \
+         absorbs), in the unit of the quantity.\n\
          - sigmaRadius_m / sigma_radius / σ radius: of the radius of an arc; of a clothoid of the \
          radius at its END (R = 1/curvature at the end; none for a clothoid ending on a tangent).\n\
          - sigmaLength_m: of the element's length.\n\

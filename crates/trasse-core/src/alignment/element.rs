@@ -65,10 +65,13 @@ pub enum Rotation {
 /// The σ's are 1σ (one standard deviation) of the recovered quantity under the noise
 /// the fit's residuals show: the least-squares covariance scaled by the a-posteriori
 /// variance factor and by the residuals' integrated autocorrelation time (correlated
-/// errors hold fewer independent observations than points). An error common to a
-/// whole stretch of the trajectory (a GNSS bias) leaves no residual and is not in
-/// them, except in the start position's σ, which is never below the trajectory's
-/// own stated σ there.
+/// errors hold fewer independent observations than points), and raised to those under
+/// the noise process identified from the data where it is correlated (a Gauss–Markov
+/// wander, a dead-reckoned heading's random walk: drifts the fit absorbs and its
+/// residuals do not show). An error common to a whole stretch of the trajectory (a
+/// GNSS bias) leaves no residual and is not in them, except in the start position's
+/// σ, which is never below the trajectory's own stated σ there. Errors along the track
+/// (an odometer's noise or scale) are not in the radii's σ.
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 pub struct ElementQuality {
     /// 1σ of the radius (arcs) or of the end radius (clothoids, `R = 1/κ` at the end), m.
