@@ -44,7 +44,20 @@ struct Observed {
     /// Lateral noise variance in weight units, `RSS/(n − dof)` of the smoothing spline
     /// (NaN when interpolating): what a right model leaves.
     noise_var: f64,
+    /// What a right alignment leaves, same units: `noise_var`, or under an identified
+    /// correlated (Gauss–Markov) noise its probe fit's variance where that is larger
+    /// but within [`CORRELATED_EXCESS_MAX`] of it — the spline follows the correlated
+    /// error down to its kernel width, an alignment only down to its elements' lengths,
+    /// so a right fit leaves more than the spline does, and taking the spline's as the
+    /// noise sent such tracks through the fallback's finer fits (zoo `gm-tau100-10hz`
+    /// and `multipath` seed 2: 16 elements for 13; with this, 13).
+    model_noise_var: f64,
 }
+
+/// Largest ratio of the identified Gauss–Markov variance to the spline's that is taken
+/// as the noise rather than as a failed probe fit (those leave 1e4–1e10 times the
+/// spline's variance).
+const CORRELATED_EXCESS_MAX: f64 = 10.0;
 
 fn observe(c: &Cleaned, opts: &RecoverOptions, sigma_known: bool) -> Observed {
     let s0 = chord_stations(&c.e, &c.n);
@@ -88,7 +101,7 @@ fn observe(c: &Cleaned, opts: &RecoverOptions, sigma_known: bool) -> Observed {
         }
     };
     let curve = curvature::at_knots(&se, &sn);
-    Observed { stations: s, curve, lambda, bandwidth_m: bw, noise_var }
+    Observed { stations: s, curve, lambda, bandwidth_m: bw, noise_var, model_noise_var: noise_var }
 }
 
 /// Radius below which no vehicle turns, m: a van's turning circle has a radius of about
@@ -281,10 +294,19 @@ pub(crate) fn run(input: &Input, opts: &RecoverOptions) -> Result<Recovery> {
     let lag = ((2.0 * obs.bandwidth_m / step).ceil() as usize).max(1);
     let sigma_cells = cell_sigmas(&kappa_cells, sigma_k, lag);
     let min_cells = ((opts.min_element_m / step).ceil() as usize).max(2);
-    let prep = Prepared { origin, c, obs, kappa_cells, sigma_cells, step, min_cells, sigma_k, lag };
+    let mut prep = Prepared { origin, c, obs, kappa_cells, sigma_cells, step, min_cells, sigma_k, lag };
     // The noise model follows the data, not the trajectory's source label; it is
     // identified whatever the heading-bias mode, for the σ's (`apply_process`).
     let noise = noise::identify(&prep, opts);
+    // Under a correlated noise a right alignment leaves more than the spline does.
+    let gm_var = prep.mean_weight() * noise.sigma_m * noise.sigma_m;
+    let spline_var = prep.obs.noise_var;
+    if noise.kind == crate::NoiseKind::GaussMarkov
+        && gm_var > spline_var
+        && gm_var <= CORRELATED_EXCESS_MAX * spline_var
+    {
+        prep.obs.model_noise_var = gm_var;
+    }
     let dead_reckoning = match opts.heading_bias {
         HeadingBias::Off => false,
         HeadingBias::Estimate => true,
@@ -343,15 +365,14 @@ const FAILED_FIT_VARIANCE_RATIO: f64 = 2.0;
 /// lowest BIC wins.
 fn fit_with_fallback(prep: &Prepared, opts: &RecoverOptions) -> Fitted {
     let first = fit_model(prep, opts, false, false);
-    let var = prep.obs.noise_var;
+    let var = prep.obs.model_noise_var;
     if !var.is_finite() || var <= 0.0 {
         return first;
     }
     // Below a millimetre the spline's residuals are rounding, not noise (as in
     // `noise_model`): an exact straight line's 1e-20 m² made its exact fit "50 times
     // the noise" and the whole model was fitted twice more.
-    let mean_w = prep.c.w.iter().sum::<f64>() / prep.c.w.len().max(1) as f64;
-    let var = var.max(1e-6 * mean_w);
+    let var = var.max(1e-6 * prep.mean_weight());
     // Overall, or on a piece that even its own re-segmentation left far off.
     let ratio = |f: &Fitted| {
         let all = f.out.eval.cost / (f.out.eval.residuals.max(1) as f64 * var);
@@ -395,6 +416,14 @@ struct Prepared {
     sigma_k: f64,
     /// Cells that share their noise (about two kernel widths).
     lag: usize,
+}
+
+impl Prepared {
+    /// Mean weight (`1/σ²`) of the cleaned points: converts a σ in metres into the
+    /// weight units of the variances.
+    fn mean_weight(&self) -> f64 {
+        self.c.w.iter().sum::<f64>() / self.c.w.len().max(1) as f64
+    }
 }
 
 /// A fitted model.

@@ -1,14 +1,26 @@
 //! The zoo runner's path (`benches/zoo.rs`) on the two zoo families whose answer is
 //! known exactly: exact positions along a straight and along the thesis track
-//! (`thesis-clean`) give the true elements, of the true kinds, over all the length.
+//! (`thesis-clean`) give the true elements, of the true kinds, over all the length;
+//! and a correlated-GNSS case that used to come out with extra elements.
 
 use trasse_recover::{recover_points, RecoverOptions};
 use trasse_sim::zoo;
 
 fn run(name: &str) -> zoo::Score {
-    let c = zoo::family(name).expect("a zoo family").case(1);
-    let r = recover_points(&c.easting_m, &c.northing_m, Some(&c.height_m), None, &RecoverOptions::default())
-        .unwrap_or_else(|e| panic!("{name}: {e}"));
+    run_seed(name, 1)
+}
+
+/// As the zoo runner recovers a case (with the receiver's σ's where it has them).
+fn run_seed(name: &str, seed: u64) -> zoo::Score {
+    let c = zoo::family(name).expect("a zoo family").case(seed);
+    let r = recover_points(
+        &c.easting_m,
+        &c.northing_m,
+        Some(&c.height_m),
+        c.sigma_m.as_deref(),
+        &RecoverOptions::default(),
+    )
+    .unwrap_or_else(|e| panic!("{name}: {e}"));
     zoo::score(&c.truth, &r.alignment)
 }
 
@@ -30,4 +42,17 @@ fn exact_zoo_families_score_full_marks() {
             s.tangent_point_error_m
         );
     }
+}
+
+/// GNSS at 10 Hz with a Gauss–Markov error (σ 2.8 m, τ 100 s): the fit's residuals
+/// are the correlated error, above the spline's; taken as a failed fit, it was fitted
+/// again from finer segmentations and came out with 16 elements and two curves on
+/// straights (kind cover 66.7 %, radius error 1.3 %). Measured now: 13, 94.1 %, 0.58 %.
+#[test]
+fn correlated_gnss_noise_is_not_taken_for_a_failed_fit() {
+    let s = run_seed("gm-tau100-10hz", 2);
+    assert!(s.sequence_right, "{} → {} elements", s.true_elements, s.recovered_elements);
+    assert_eq!(s.curves_on_straights, 0);
+    assert!(s.kind_cover > 0.9, "kind cover {}", s.kind_cover);
+    assert!(s.radius_error_percent.iter().all(|e| *e < 1.0), "radius errors {:?}", s.radius_error_percent);
 }
