@@ -174,9 +174,10 @@ fn a_position_only_dead_reckoned_csv_is_identified_from_its_positions() {
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(out.status.success(), "{stderr}");
     assert!(stderr.contains("13 elements") && stderr.contains("noise heading-random-walk"), "{stderr}");
-    // Forced off, nothing is identified (and nothing printed about it).
+    // Forced off, the noise is still identified and printed (the σ's follow it), but
+    // no heading bias is fitted: the drift comes out as extra elements (18 measured).
     let off = trasse(&["recover", &path("p.csv"), "--out", &path("b"), "--heading-bias", "off"]);
     let stderr = String::from_utf8_lossy(&off.stderr);
     assert!(off.status.success(), "{stderr}");
-    assert!(!stderr.contains("noise"), "{stderr}");
+    assert!(stderr.contains("noise heading-random-walk") && !stderr.contains(" 13 elements"), "{stderr}");
 }
