@@ -53,6 +53,9 @@ enum Command {
 }
 
 fn main() -> ExitCode {
+    // The libraries' diagnostic traces (`log`), off unless RUST_LOG asks for them, e.g.
+    // RUST_LOG=trasse_recover::decisions=debug; plain messages, as the rest of stderr.
+    env_logger::Builder::from_default_env().format_timestamp(None).format_target(false).init();
     let cli = Cli::parse();
     // Commands whose --json puts their result on stdout put an error there too.
     let json_stdout = match &cli.command {

@@ -1,49 +1,37 @@
-//! Diagnostic traces of the recovery on stderr, each switched on by an environment
-//! variable: `TRASSE_DEBUG_RECOVER` (the recovery's decisions), `TRASSE_DEBUG_FIT`
-//! (one line per least-squares fit: points, pieces, iterations, evaluations, time) and
-//! `TRASSE_DEBUG_LM` (one line per Levenberg–Marquardt iteration). The variables are
-//! read once: hot loops only test a cached flag.
+//! Diagnostic traces of the recovery, written through the [`log`] crate at debug level
+//! under three targets: [`DECISIONS`] (the recovery's decisions: smoothing, noise,
+//! segmentation, model selection), [`FITS`] (one line per least-squares fit: points,
+//! pieces, iterations, evaluations, time) and [`LM`] (one line per
+//! Levenberg–Marquardt iteration). Without a logger, or with these targets off, each
+//! check is one load of `log`'s level: the messages are never built. The `trasse`
+//! binary prints them with `RUST_LOG`, e.g.
+//! `RUST_LOG=trasse_recover::decisions=debug trasse recover track.csv --out out/`.
 
-use std::sync::OnceLock;
+/// Target of the recovery's decisions.
+pub(crate) const DECISIONS: &str = "trasse_recover::decisions";
+/// Target of the one-line summary of every least-squares fit.
+pub(crate) const FITS: &str = "trasse_recover::fits";
+/// Target of every Levenberg–Marquardt iteration.
+pub(crate) const LM: &str = "trasse_recover::lm";
 
-/// The traces that are on.
-struct Flags {
-    recover: bool,
-    fits: bool,
-    lm_steps: bool,
-}
-
-fn flags() -> &'static Flags {
-    static FLAGS: OnceLock<Flags> = OnceLock::new();
-    FLAGS.get_or_init(|| {
-        let on = |name: &str| std::env::var_os(name).is_some();
-        Flags {
-            recover: on("TRASSE_DEBUG_RECOVER"),
-            fits: on("TRASSE_DEBUG_FIT"),
-            lm_steps: on("TRASSE_DEBUG_LM"),
-        }
-    })
-}
-
-/// Whether the recovery's decisions are traced (`TRASSE_DEBUG_RECOVER`).
+/// Whether the recovery's decisions are traced.
 pub(crate) fn enabled() -> bool {
-    flags().recover
+    log::log_enabled!(target: DECISIONS, log::Level::Debug)
 }
 
-/// Whether every fit is traced (`TRASSE_DEBUG_FIT`).
+/// Whether every fit is traced.
 pub(crate) fn fits() -> bool {
-    flags().fits
+    log::log_enabled!(target: FITS, log::Level::Debug)
 }
 
-/// Whether every Levenberg–Marquardt iteration is traced (`TRASSE_DEBUG_LM`).
+/// Whether every Levenberg–Marquardt iteration is traced.
 pub(crate) fn lm_steps() -> bool {
-    flags().lm_steps
+    log::log_enabled!(target: LM, log::Level::Debug)
 }
 
-/// Writes the message to stderr when the recovery's decisions are traced (built only
-/// then).
+/// Logs the message as a decision when decisions are traced (built only then).
 pub(crate) fn log(message: impl FnOnce() -> String) {
     if enabled() {
-        eprintln!("{}", message());
+        log::debug!(target: DECISIONS, "{}", message());
     }
 }

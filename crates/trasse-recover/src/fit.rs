@@ -726,7 +726,7 @@ pub fn fit_unless_hopeless(
         let gain = eval.cost - te.cost;
         let rho = if predicted > 0.0 { gain / predicted } else { -1.0 };
         if trace {
-            eprintln!(
+            log::debug!(target: crate::debug::LM,
                 "  LM {iterations}: cost {:.6e} → {:.6e} μ {mu:.1e} α {alpha:.2} ρ {rho:.2} ({} pieces)",
                 eval.cost,
                 te.cost,
@@ -765,7 +765,7 @@ pub fn fit_unless_hopeless(
         }
     }
     if let Some(t0) = started {
-        eprintln!(
+        log::debug!(target: crate::debug::FITS,
             "fit: {} points, {} pieces, {iterations} it, {evaluations} evaluations, {:.4} s, cost {:.6e}",
             idx.len(),
             chain.pieces.len(),

@@ -275,7 +275,7 @@ pub(crate) fn run(input: &Input, opts: &RecoverOptions) -> Result<Recovery> {
     let t_obs = std::time::Instant::now();
     let obs = observe(&c, opts, sigma_known);
     if crate::debug::enabled() {
-        eprintln!("observe: {:.3} s", t_obs.elapsed().as_secs_f64());
+        log::debug!(target: crate::debug::DECISIONS, "observe: {:.3} s", t_obs.elapsed().as_secs_f64());
     }
     let total = obs.stations[obs.stations.len() - 1];
     if total < 10.0 {
@@ -330,7 +330,7 @@ pub(crate) fn run(input: &Input, opts: &RecoverOptions) -> Result<Recovery> {
             (n / f) * (m.out.eval.cost / n).max(1e-300).ln() + m.params as f64 * (n / f).max(2.0).ln()
         };
         if crate::debug::enabled() {
-            eprintln!("bias model BIC {:.2} vs none {:.2} (inflation {f:.1})", bic(&with), bic(&without));
+            log::debug!(target: crate::debug::DECISIONS, "bias model BIC {:.2} vs none {:.2} (inflation {f:.1})", bic(&with), bic(&without));
         }
         // Only very strong evidence (ΔBIC > 10, Kass & Raftery 1995) buys the bias: a
         // heading random walk also leans the tangents, and removing it as a bias then
@@ -455,12 +455,12 @@ fn fit_model(prep: &Prepared, opts: &RecoverOptions, estimate_bias: bool, dr_pri
     let mut chain = initial_chain(&segs, obs, (c.e[0], c.n[0]), bias);
     let debug = crate::debug::enabled();
     if debug {
-        eprintln!(
+        log::debug!(target: crate::debug::DECISIONS,
             "λ {:.3e} h {:.2} m step {step:.2} σκ {sigma_k:.3e} bias0 {bias:.3e}",
             obs.lambda, obs.bandwidth_m
         );
         for sg in &segs {
-            eprintln!(
+            log::debug!(target: crate::debug::DECISIONS,
                 "  seg {:?} {:.1}..{:.1} κ {:.3e}→{:.3e}",
                 sg.kind, sg.start_m, sg.end_m, sg.k_start, sg.k_end
             );
@@ -475,19 +475,19 @@ fn fit_model(prep: &Prepared, opts: &RecoverOptions, estimate_bias: bool, dr_pri
     let t_init = std::time::Instant::now();
     sequential_init(&mut chain, &pts, &mut feet, estimate_bias);
     if debug {
-        eprintln!("sequential init: {:.3} s", t_init.elapsed().as_secs_f64());
+        log::debug!(target: crate::debug::DECISIONS, "sequential init: {:.3} s", t_init.elapsed().as_secs_f64());
     }
     let setup = setup_of(&chain);
     let mut out = fit(&mut chain, &pts, &idx, &mut feet, &setup, opts.max_iterations);
     if debug {
-        eprintln!(
+        log::debug!(target: crate::debug::DECISIONS,
             "initial fit: cost {:.4e} after {} it ({:.3} s)",
             out.eval.cost,
             out.iterations,
             t_init.elapsed().as_secs_f64()
         );
         for p in &chain.pieces {
-            eprintln!("  {:?} {:.2} κ {:.4e}", p.kind, p.length_m, p.kappa);
+            log::debug!(target: crate::debug::DECISIONS, "  {:?} {:.2} κ {:.4e}", p.kind, p.length_m, p.kappa);
         }
     }
     // Radii beyond any design are tangents, whatever the fit prefers; and before model
@@ -667,7 +667,7 @@ fn sequential_init(chain: &mut Chain, pts: &Points, feet: &mut [f64], estimate_b
             }
             costs.push(per_point(&o));
             if crate::debug::enabled() {
-                eprintln!(
+                log::debug!(target: crate::debug::DECISIONS,
                     "init window {w0}..{hi} at {s0:.0} m: {} points, cost/point {:.3e}, {} it",
                     b - a,
                     o.eval.cost / (b - a) as f64,

@@ -364,7 +364,7 @@ pub fn propose_edits(
             }
             if crate::debug::enabled() {
                 let kinds: Vec<&str> = new.iter().map(|p| p.kind.as_str()).collect();
-                eprintln!(
+                log::debug!(target: crate::debug::DECISIONS,
                     "    cand at {first}+{count} → {kinds:?}: Δcost {:.3e} Δp {dp} ΔBIC {dbic:.2}",
                     wf.cost - orig_cost
                 );

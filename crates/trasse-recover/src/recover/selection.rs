@@ -77,7 +77,7 @@ impl SelectionContext<'_> {
                 })
                 .collect();
             if crate::debug::enabled() {
-                eprintln!(
+                log::debug!(target: crate::debug::DECISIONS,
                     "selection: {} edits, var_eff {:.3e} ln n {:.2}",
                     edits.len(),
                     noise.0.var_eff,

@@ -165,7 +165,7 @@ fn local_variances(
     points: usize,
     clothoid: bool,
 ) -> Option<(f64, f64, f64)> {
-    if points < 4 || !(length_m > 0.0) {
+    if points < 4 || length_m.is_nan() || length_m <= 0.0 {
         return None;
     }
     let p = if clothoid { 4 } else { 3 };

@@ -120,7 +120,7 @@ fn smooth_scored(
             let scores: Vec<f64> = grid.iter().map(|&g| score(lambda_for(g.exp())).0).collect();
             if crate::debug::enabled() {
                 for (g, sc) in grid.iter().zip(&scores) {
-                    eprintln!("h {:.2} score {sc:.6e}", g.exp());
+                    log::debug!(target: crate::debug::DECISIONS, "h {:.2} score {sc:.6e}", g.exp());
                 }
             }
             let best = (0..grid.len()).min_by(|&a, &b| scores[a].total_cmp(&scores[b])).unwrap_or(0);
@@ -153,7 +153,7 @@ fn smooth_scored(
         fit = score_fit(lambda, true).1;
     }
     if crate::debug::enabled() {
-        eprintln!("chosen λ {lambda:.6e} h {:.4} m", (lambda * mean_h / mean_w).powf(0.25));
+        log::debug!(target: crate::debug::DECISIONS, "chosen λ {lambda:.6e} h {:.4} m", (lambda * mean_h / mean_w).powf(0.25));
     }
     let splines = fit.values.iter().zip(&fit.gammas).map(|(g, gamma)| hermite(t, g, gamma)).collect();
     Smoothed {
