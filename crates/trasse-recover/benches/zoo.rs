@@ -201,6 +201,8 @@ fn run_case(case: &Case) -> (f64, Result<Score, String>) {
 }
 
 pub fn main() {
+    // RUST_LOG=trasse_recover::decisions=debug prints the recovery's traces.
+    env_logger::Builder::from_default_env().format_timestamp(None).format_target(false).init();
     let args = match parse_args() {
         Ok(a) => a,
         Err(e) => {

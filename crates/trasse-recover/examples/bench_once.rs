@@ -11,6 +11,8 @@ mod common;
 use trasse_recover::{recover_points, RecoverOptions, Smoothing};
 
 fn main() {
+    // RUST_LOG=trasse_recover::decisions=debug prints the recovery's traces.
+    env_logger::Builder::from_default_env().format_timestamp(None).format_target(false).init();
     let n: usize = std::env::args().nth(1).and_then(|a| a.parse().ok()).unwrap_or(10_000);
     let seed: u64 = std::env::args().nth(2).and_then(|a| a.parse().ok()).unwrap_or(7);
     let (design, e, no) = common::positions_on(n, seed);

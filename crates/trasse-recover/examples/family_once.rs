@@ -8,6 +8,8 @@ mod common;
 use trasse_recover::{recover_points, RecoverOptions};
 
 fn main() {
+    // RUST_LOG=trasse_recover::decisions=debug prints the recovery's traces.
+    env_logger::Builder::from_default_env().format_timestamp(None).format_target(false).init();
     let name = std::env::args().nth(1).unwrap_or_else(|| "line".into());
     let n: usize = std::env::args().nth(2).and_then(|a| a.parse().ok()).unwrap_or(10_000);
     // Optional: recover only from this point on (to look at one stretch of a family).

@@ -14,6 +14,8 @@ use trasse_recover::{recover, HeadingBias, RecoverOptions};
 use trasse_sim::scenario::{scenario_trajectory, Scenario};
 
 fn main() {
+    // RUST_LOG=trasse_recover::decisions=debug prints the recovery's traces.
+    env_logger::Builder::from_default_env().format_timestamp(None).format_target(false).init();
     let seed: u64 = std::env::args().nth(1).and_then(|a| a.parse().ok()).unwrap_or(1);
     // Optional: keep every THIN-th point (20, 30 m … spacing).
     let thin: usize = std::env::args().nth(2).and_then(|a| a.parse().ok()).unwrap_or(1).max(1);

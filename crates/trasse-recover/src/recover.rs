@@ -56,8 +56,11 @@ struct Observed {
 
 /// Largest ratio of the identified Gauss–Markov variance to the spline's that is taken
 /// as the noise rather than as a failed probe fit (those leave 1e4–1e10 times the
-/// spline's variance).
-const CORRELATED_EXCESS_MAX: f64 = 10.0;
+/// spline's variance). At 10, zoo `pos-1m-ins` (σ 0.05 m, τ 60 s, 1 m apart: 10.4×)
+/// fell through to the finer fits; 100 measured on the quick zoo: `pos-10m-ins` 2/2
+/// seeds exact (was 1/2), lane wander 50–107 elements (was 107–222), 31 s CPU for
+/// the whole run (was 43 s), no family worse.
+const CORRELATED_EXCESS_MAX: f64 = 100.0;
 
 fn observe(c: &Cleaned, opts: &RecoverOptions, sigma_known: bool) -> Observed {
     let s0 = chord_stations(&c.e, &c.n);

@@ -48,11 +48,23 @@ fn exact_zoo_families_score_full_marks() {
 /// are the correlated error, above the spline's; taken as a failed fit, it was fitted
 /// again from finer segmentations and came out with 16 elements and two curves on
 /// straights (kind cover 66.7 %, radius error 1.3 %). Measured now: 13, 94.1 %, 0.58 %.
+///
+/// And an INS-like position series every 10 m (σ 0.05 m, τ 60 s), whose right fit
+/// leaves 10–100 times the spline's variance: 14 elements for 13 before (TP error
+/// 304 m), now 13 with tangent points within 1.7 m.
 #[test]
-fn correlated_gnss_noise_is_not_taken_for_a_failed_fit() {
-    let s = run_seed("gm-tau100-10hz", 2);
-    assert!(s.sequence_right, "{} → {} elements", s.true_elements, s.recovered_elements);
-    assert_eq!(s.curves_on_straights, 0);
-    assert!(s.kind_cover > 0.9, "kind cover {}", s.kind_cover);
-    assert!(s.radius_error_percent.iter().all(|e| *e < 1.0), "radius errors {:?}", s.radius_error_percent);
+fn correlated_noise_is_not_taken_for_a_failed_fit() {
+    for (name, seed, kind_cover, radius_percent) in
+        [("gm-tau100-10hz", 2, 0.9, 1.0), ("pos-10m-ins", 2, 0.99, 0.1)]
+    {
+        let s = run_seed(name, seed);
+        assert!(s.sequence_right, "{name}: {} → {} elements", s.true_elements, s.recovered_elements);
+        assert_eq!(s.curves_on_straights, 0, "{name}");
+        assert!(s.kind_cover > kind_cover, "{name}: kind cover {}", s.kind_cover);
+        assert!(
+            s.radius_error_percent.iter().all(|e| *e < radius_percent),
+            "{name}: radius errors {:?}",
+            s.radius_error_percent
+        );
+    }
 }
