@@ -384,7 +384,16 @@ fn fit_with_fallback(prep: &Prepared, opts: &RecoverOptions) -> Fitted {
     };
     crate::debug::log(|| {
         let all = first.out.eval.cost / (first.out.eval.residuals.max(1) as f64 * var);
-        format!("fit residual variance {all:.2}× the noise ({var:.3e}), criterion {:.2}", ratio(&first))
+        let worst = misfits(&first.out.eval.stages, var).first().map(|&(k, r)| {
+            let sta: f64 = first.chain.pieces[..k].iter().map(|p| p.length_m).sum();
+            let p = &first.chain.pieces[k];
+            format!("; worst piece {k} ({:?}, {:.0} m at {sta:.0} m) {r:.1}×", p.kind, p.length_m)
+        });
+        format!(
+            "fit residual variance {all:.2}× the noise ({var:.3e}), criterion {:.2}{}",
+            ratio(&first),
+            worst.unwrap_or_default()
+        )
     });
     if ratio(&first) < FAILED_FIT_VARIANCE_RATIO {
         return first;
@@ -397,6 +406,16 @@ fn fit_with_fallback(prep: &Prepared, opts: &RecoverOptions) -> Fitted {
     for scale in [0.5, 0.25] {
         let o = RecoverOptions { penalty_scale: opts.penalty_scale * scale, ..opts.clone() };
         let f = fit_model(prep, &o, false, false);
+        crate::debug::log(|| {
+            format!(
+                "fallback at {scale}× the penalty: {} pieces, BIC {:.1} against {:.1} ({} pieces), criterion {:.2}",
+                f.chain.pieces.len(),
+                bic(&f),
+                bic(&best),
+                best.chain.pieces.len(),
+                ratio(&f)
+            )
+        });
         if bic(&f) < bic(&best) {
             best = f;
         }
