@@ -376,11 +376,15 @@ fn fit_with_fallback(prep: &Prepared, opts: &RecoverOptions) -> Fitted {
     // `noise_model`): an exact straight line's 1e-20 m² made its exact fit "50 times
     // the noise" and the whole model was fitted twice more.
     let var = var.max(1e-6 * prep.mean_weight());
-    // Overall, or on a piece that even its own re-segmentation left far off.
+    // Overall, or on a piece that even its own re-segmentation left far off — far
+    // off the rest of the fit where that leaves more than the spline: under correlated
+    // noise the spline follows part of the error, and a fit 1.3× its variance overall
+    // had one piece 9× it (the 60-minute bench drive after the GNSS error model: two
+    // finer global fits that found the same 58 pieces, 3.2 s of its 3.8 s).
     let ratio = |f: &Fitted| {
         let all = f.out.eval.cost / (f.out.eval.residuals.max(1) as f64 * var);
         let worst = misfits(&f.out.eval.stages, var).first().map_or(0.0, |m| m.1);
-        all.max(worst / 4.0)
+        all.max(worst / (4.0 * all.max(1.0)))
     };
     crate::debug::log(|| {
         let all = first.out.eval.cost / (first.out.eval.residuals.max(1) as f64 * var);
