@@ -51,12 +51,14 @@ fn exact_zoo_families_score_full_marks() {
 ///
 /// And an INS-like position series every 10 m (σ 0.05 m, τ 60 s), whose right fit
 /// leaves 10–100 times the spline's variance: 14 elements for 13 before (TP error
-/// 304 m), now 13 with tangent points within 1.7 m.
+/// 304 m), now 13 with tangent points within 1.7 m. The same every metre: its probe
+/// fit missed the road, the "heading walk" it left (8.4e-4 rad/√m) was taken for dead
+/// reckoning and 7–8 elements came out in all 8 seeds; now 13 in 7 of 8.
 #[test]
 fn correlated_noise_is_not_taken_for_a_failed_fit() {
-    for (name, seed, kind_cover, radius_percent) in
-        [("gm-tau100-10hz", 2, 0.9, 1.0), ("pos-10m-ins", 2, 0.99, 0.1)]
-    {
+    let cases =
+        [("gm-tau100-10hz", 2, 0.9, 1.0), ("pos-10m-ins", 2, 0.99, 0.1), ("pos-1m-ins", 1, 0.99, 0.1)];
+    for (name, seed, kind_cover, radius_percent) in cases {
         let s = run_seed(name, seed);
         assert!(s.sequence_right, "{name}: {} → {} elements", s.true_elements, s.recovered_elements);
         assert_eq!(s.curves_on_straights, 0, "{name}");

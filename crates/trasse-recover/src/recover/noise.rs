@@ -55,10 +55,14 @@ const EXACT_RMS_M: f64 = 1e-3;
 const MIN_DRIFT_RATIO: f64 = 10.0;
 
 /// Largest heading random walk taken for dead reckoning, rad/√m: a MEMS gyro's angle
-/// random walk of 1 °/√h is 9·10⁻⁵ rad/√m at 10 m/s, 1·10⁻³ at 0.08 m/s (the thesis
-/// scenario's 0.005° per 10 m step is 2.8·10⁻⁵). A larger "walk" is a probe fit that
-/// missed a stretch of the road (BC001 A50114A, 2 cm white noise, showed 2.4·10⁻³).
-const MAX_HEADING_WALK_RAD_PER_SQRT_M: f64 = 1e-3;
+/// random walk of 1 °/√h is 9·10⁻⁵ rad/√m at 10 m/s, 3·10⁻⁴ at 0.9 m/s (the thesis
+/// scenario's 0.005° per 10 m step is 2.8·10⁻⁵; the zoo's dead-reckoned series show
+/// 3–4·10⁻⁵). A larger "walk" is a probe fit that missed a stretch of the road: INS-like
+/// positions every metre (zoo `pos-1m-ins`, whose smoothing spline followed the
+/// correlated error) showed 8.4·10⁻⁴ and, taken for dead reckoning, came out as 7–8
+/// elements for 13 (at 1·10⁻³ as the limit; 13 with this one); BC001 A50114A, 2 cm
+/// white noise, showed 2.4·10⁻³.
+const MAX_HEADING_WALK_RAD_PER_SQRT_M: f64 = 3e-4;
 
 /// ΔBIC by which the heading random walk must beat both other models (Kass & Raftery
 /// 1995: "very strong" evidence).
