@@ -1,4 +1,4 @@
-//! Diagnostic traces of the recovery, written through the [`log`] crate at debug level
+//! Diagnostic traces of the recovery, written through the [`log`](https://docs.rs/log) crate at debug level
 //! under three targets: [`DECISIONS`] (the recovery's decisions: smoothing, noise,
 //! segmentation, model selection), [`FITS`] (one line per least-squares fit: points,
 //! pieces, iterations, evaluations, time) and [`LM`] (one line per

@@ -1,28 +1,39 @@
 //! The recovery pipeline: clean → arc length → smoothing spline → κ(s) →
 //! segmentation → chain → least squares on positions → model selection → σ's,
 //! profile, design checks.
+//!
+//! [`run`] passes the data through the stages in this order, one module each:
+//! [`observe`](mod@observe) (spline, arc length, curvature cells, turn check) → [`noise`] (the
+//! noise process identified from a probe fit) → [`init`] (initial chain, fitted
+//! window by window) → [`selection`] (model selection on the whole chain) →
+//! [`plausible`] (significance of each element) → [`blocks`] (the same in parallel
+//! blocks for long tracks) → [`finish`](mod@finish) (elements, quality, profile, design checks) →
+//! [`uncertainty`] (σ's under the identified noise). What stays here wires them: the
+//! fallback to finer segmentations and the noise and evidence measures the stages
+//! share.
 
-use crate::arclength::{chord_stations, merge_stationary, Cleaned};
-use crate::chain::{Chain, Piece, State, NX, XB, XK};
-use crate::curvature::{self, CurveSeries};
+use crate::arclength::{merge_stationary, Cleaned};
+use crate::chain::{Chain, Piece, NX, XK};
 use crate::fit::{covariances, fit, Eval, Points, Setup};
 use crate::resegment::{misfits, CellSegmentation};
-use crate::segment::{local_noise_sigma, noise_sigma, segment, Segment};
+use crate::segment::{noise_sigma, segment, Segment};
 use crate::select::{free_parameters, Evidence, Noise};
 use crate::simplify::{weakest_split, Cells};
-use crate::spline::{
-    interpolate_not_a_knot, segment_lengths, smooth_pair, smooth_pair_interior, SmoothingChoice,
-};
-use crate::{HeadingBias, RecoverOptions, Recovery, Smoothing};
-use trasse_core::alignment::ElementQuality;
-use trasse_core::registry::CurvatureSample;
-use trasse_core::{Alignment, Element, ElementKind, Error, Pose, Result};
+use crate::{HeadingBias, RecoverOptions, Recovery};
+use trasse_core::{ElementKind, Error, Result};
 
+// The stages, in the order the data pass them.
 mod blocks;
+mod finish;
+mod init;
 mod noise;
+mod observe;
 mod plausible;
 mod selection;
 mod uncertainty;
+use finish::{bias_of, finish};
+use init::{initial_chain, sequential_init};
+use observe::{bin, cell_sigmas, check_turns, observe, Observed};
 use selection::SelectionContext;
 
 /// Input series, already in drive order.
@@ -35,25 +46,6 @@ pub(crate) struct Input<'a> {
     pub crs: Option<String>,
 }
 
-/// Observed geometry of the cleaned points.
-struct Observed {
-    stations: Vec<f64>,
-    curve: CurveSeries,
-    lambda: f64,
-    bandwidth_m: f64,
-    /// Lateral noise variance in weight units, `RSS/(n − dof)` of the smoothing spline
-    /// (NaN when interpolating): what a right model leaves.
-    noise_var: f64,
-    /// What a right alignment leaves, same units: `noise_var`, or under an identified
-    /// correlated (Gauss–Markov) noise its probe fit's variance where that is larger
-    /// but within [`CORRELATED_EXCESS_MAX`] of it — the spline follows the correlated
-    /// error down to its kernel width, an alignment only down to its elements' lengths,
-    /// so a right fit leaves more than the spline does, and taking the spline's as the
-    /// noise sent such tracks through the fallback's finer fits (zoo `gm-tau100-10hz`
-    /// and `multipath` seed 2: 16 elements for 13; with this, 13).
-    model_noise_var: f64,
-}
-
 /// Largest ratio of the identified Gauss–Markov variance to the spline's that is taken
 /// as the noise rather than as a failed probe fit (those leave 1e4–1e10 times the
 /// spline's variance). At 10, zoo `pos-1m-ins` (σ 0.05 m, τ 60 s, 1 m apart: 10.4×)
@@ -61,190 +53,6 @@ struct Observed {
 /// seeds exact (was 1/2), lane wander 50–107 elements (was 107–222), 31 s CPU for
 /// the whole run (was 43 s), no family worse.
 const CORRELATED_EXCESS_MAX: f64 = 100.0;
-
-fn observe(c: &Cleaned, opts: &RecoverOptions, sigma_known: bool) -> Observed {
-    let s0 = chord_stations(&c.e, &c.n);
-    let (choice, w): (Option<SmoothingChoice>, Vec<f64>) = match opts.smoothing {
-        Smoothing::Interpolate => (None, c.w.clone()),
-        Smoothing::Gcv => (Some(SmoothingChoice::Gcv), c.w.clone()),
-        Smoothing::SigmaM(s) => {
-            // Weights 1/σ² per merged epoch, whatever the trajectory said.
-            let count: Vec<f64> = if sigma_known { c.w.iter().map(|_| 1.0).collect() } else { c.w.clone() };
-            (Some(SmoothingChoice::KnownSigma), count.iter().map(|k| k / (s * s)).collect())
-        }
-        Smoothing::FromTrajectory if sigma_known => (Some(SmoothingChoice::KnownSigma), c.w.clone()),
-        Smoothing::FromTrajectory => (Some(SmoothingChoice::Gcv), c.w.clone()),
-    };
-    let (se, sn, lambda, bw) = match choice {
-        None => (interpolate_not_a_knot(&s0, &c.e), interpolate_not_a_knot(&s0, &c.n), 0.0, 0.0),
-        Some(ch) => {
-            let sm = smooth_pair_interior(&s0, &[&c.e, &c.n], Some(&w), ch, 50.0);
-            (sm.splines[0].clone(), sm.splines[1].clone(), sm.lambda, sm.bandwidth_m)
-        }
-    };
-    // Arc length of the fitted curve, not of the noisy polygon (eq. 4.56, 4.68): noise
-    // lengthens chords by ~σ²/Δ per step.
-    let seg = segment_lengths(&se, &sn);
-    let mut s = Vec::with_capacity(s0.len());
-    let mut acc = 0.0;
-    s.push(0.0);
-    for l in &seg {
-        acc += l.max(1e-9);
-        s.push(acc);
-    }
-    let (se, sn, noise_var) = match choice {
-        None => (interpolate_not_a_knot(&s, &c.e), interpolate_not_a_knot(&s, &c.n), f64::NAN),
-        Some(_) => {
-            let sm = smooth_pair(&s, &[&c.e, &c.n], Some(&w), SmoothingChoice::Lambda(lambda));
-            // One residual per point: the stations, taken from the points themselves,
-            // absorb the along-track part of the noise.
-            let dof_left = s.len() as f64 - sm.dof;
-            let var = if dof_left > 1.0 { sm.rss_weighted / dof_left } else { f64::NAN };
-            (sm.splines[0].clone(), sm.splines[1].clone(), var)
-        }
-    };
-    let curve = curvature::at_knots(&se, &sn);
-    Observed { stations: s, curve, lambda, bandwidth_m: bw, noise_var, model_noise_var: noise_var }
-}
-
-/// Radius below which no vehicle turns, m: a van's turning circle has a radius of about
-/// 6 m at its outer wheel, a road's tightest hairpin about 10 m.
-pub(crate) const MIN_TURN_RADIUS_M: f64 = 4.0;
-
-/// Refuses a trajectory that turns more sharply than any vehicle can
-/// ([`MIN_TURN_RADIUS_M`]) over a few metres (and at least two point spacings): one
-/// that reverses on itself, or turns corners on the spot (a zigzag of 90° corners). No
-/// alignment of tangents, arcs and clothoids describes it. Without this check such a track was
-/// "recovered" as one line 0 m long (out and back), or the fit crawled for a minute
-/// through clothoids of sub-metre radii and returned nonsense (a zigzag).
-fn check_turns(obs: &Observed, c: &Cleaned, spacing_m: f64) -> Result<()> {
-    let window_m = (2.0 * spacing_m).max(5.0);
-    let (st, th) = (&obs.stations, &obs.curve.heading_rad);
-    let mut j = 0;
-    let mut worst: Option<(f64, usize, f64)> = None;
-    for i in 0..st.len() {
-        j = j.max(i);
-        while j + 1 < st.len() && st[j] < st[i] + window_m {
-            j += 1;
-        }
-        let over_m = st[j] - st[i];
-        let turn = (th[j] - th[i]).abs();
-        if over_m > 0.0 && turn > over_m / MIN_TURN_RADIUS_M {
-            if worst.is_none_or(|w| turn > w.0) {
-                worst = Some((turn, i, over_m));
-            }
-        } else if worst.is_some() {
-            // The first such stretch, at its sharpest.
-            break;
-        }
-    }
-    let Some((turn, i, over_m)) = worst else { return Ok(()) };
-    Err(Error::invalid(
-        "trajectory",
-        format!(
-            "turns {:.0}° within {over_m:.1} m from point {} (station {:.1} m): sharper than any \
-             vehicle turns (a radius below {MIN_TURN_RADIUS_M} m) — it reverses on itself or turns \
-             a corner on the spot, which no alignment of tangents, arcs and clothoids describes; \
-             split the trajectory there",
-            turn.to_degrees(),
-            c.first_index[i] + 1,
-            st[i]
-        ),
-    ))
-}
-
-/// The local noise σ of each curvature cell ([`local_noise_sigma`]), at least the
-/// track's `sigma_k` floor; cells within `lag` of each other share their noise.
-fn cell_sigmas(kappa_cells: &[f64], sigma_k: f64, lag: usize) -> Vec<f64> {
-    local_noise_sigma(kappa_cells, 15.max(2 * lag), sigma_k.max(1e-6), lag)
-}
-
-/// Bins a series by station into cells of `step` and fills empty cells.
-fn bin(stations: &[f64], values: &[f64], step: f64) -> Vec<f64> {
-    let total = stations[stations.len() - 1];
-    let cells = ((total / step).ceil() as usize).max(1);
-    let (mut sum, mut cnt) = (vec![0.0; cells], vec![0usize; cells]);
-    for (s, v) in stations.iter().zip(values) {
-        let c = ((s / step) as usize).min(cells - 1);
-        sum[c] += v;
-        cnt[c] += 1;
-    }
-    let mut out: Vec<f64> =
-        (0..cells).map(|c| if cnt[c] > 0 { sum[c] / cnt[c] as f64 } else { f64::NAN }).collect();
-    let mut last = f64::NAN;
-    for v in out.iter_mut() {
-        if v.is_finite() {
-            last = *v;
-        } else {
-            *v = last;
-        }
-    }
-    let first = out.iter().copied().find(|v| v.is_finite()).unwrap_or(0.0);
-    out.iter_mut().filter(|v| !v.is_finite()).for_each(|v| *v = first);
-    out
-}
-
-/// Chain from segments, curvatures adjusted so that each piece turns as much as the
-/// observed heading does across it (keeps the initial chain on the data).
-fn initial_chain(segs: &[Segment], obs: &Observed, start: (f64, f64), bias: f64) -> Chain {
-    let heading_at = |s: f64| {
-        let st = &obs.stations;
-        let i = st.partition_point(|&x| x < s).min(st.len() - 1);
-        obs.curve.heading_rad[i]
-    };
-    let mut pieces: Vec<Piece> = Vec::with_capacity(segs.len());
-    for sg in segs {
-        let l = (sg.end_m - sg.start_m).max(1.0);
-        let p = match sg.kind {
-            ElementKind::Line => Piece { kind: ElementKind::Line, length_m: l, kappa: 0.0 },
-            ElementKind::Arc => {
-                Piece { kind: ElementKind::Arc, length_m: l, kappa: 0.5 * (sg.k_start + sg.k_end) }
-            }
-            ElementKind::Clothoid => Piece { kind: ElementKind::Clothoid, length_m: l, kappa: sg.k_end },
-        };
-        // Merge a piece into a same-kind predecessor straight away where trivial.
-        if let Some(last) = pieces.last_mut() {
-            if last.kind == ElementKind::Line && p.kind == ElementKind::Line {
-                last.length_m += p.length_m;
-                continue;
-            }
-        }
-        pieces.push(p);
-    }
-    let first = segs.first().map(|s| s.k_start).unwrap_or(0.0);
-    let th0 = heading_at(0.0);
-    let mut chain = Chain::new(State::new(start.0, start.1, th0, first, bias), pieces);
-    // Heading-consistent curvatures: the deflection −(κ₀ + κ₁)/2·L − b·L = Δθ_obs.
-    let mut s = 0.0;
-    let mut k_in = chain.start[XK];
-    for k in 0..chain.pieces.len() {
-        let inherits = chain.inherits(k);
-        let p = &mut chain.pieces[k];
-        let dth = heading_at(s + p.length_m) - heading_at(s);
-        match p.kind {
-            ElementKind::Arc if !inherits => {
-                let v = -dth / p.length_m - bias;
-                if v * p.kappa > 0.0 && (v / p.kappa) < 2.0 && (v / p.kappa) > 0.5 {
-                    p.kappa = v;
-                }
-            }
-            ElementKind::Clothoid => {
-                let v = -2.0 * (dth / p.length_m + bias) - k_in;
-                if (v - p.kappa).abs() < 0.5 * p.kappa.abs().max(k_in.abs()) {
-                    p.kappa = v;
-                }
-            }
-            _ => {}
-        }
-        k_in = match p.kind {
-            ElementKind::Line => 0.0,
-            ElementKind::Arc if inherits => k_in,
-            _ => p.kappa,
-        };
-        s += p.length_m;
-    }
-    chain
-}
 
 /// Runs the pipeline.
 pub(crate) fn run(input: &Input, opts: &RecoverOptions) -> Result<Recovery> {
@@ -608,190 +416,6 @@ fn tangent_bias(prep: &Prepared, segs: &[Segment]) -> (f64, f64) {
 /// Bias estimates below this many σ (of [`tangent_bias`]) are not taken for a bias.
 const BIAS_MIN_SIGMAS: f64 = 3.0;
 
-/// Pieces per window of [`sequential_init`].
-const INIT_WINDOW: usize = 8;
-
-/// Iterations per window of [`sequential_init`]: most take 3–5, but a window that
-/// ends off the data hands a bad held start to the next one, and so on downstream.
-const INIT_MAX_ITERATIONS: usize = 30;
-
-/// Fits the chain window by window from the start (each window starting near where
-/// the windows before it ended, half of each window refitted by the next), so
-/// that the single-shooting chain follows the data before the global fit: errors of
-/// the initial curvatures would otherwise accumulate along kilometres of chain and
-/// cost the global Levenberg–Marquardt many damped iterations. O(n) overall.
-fn sequential_init(chain: &mut Chain, pts: &Points, feet: &mut [f64], estimate_bias: bool) {
-    let k_n = chain.pieces.len();
-    if k_n <= INIT_WINDOW {
-        return;
-    }
-    // The state and station at piece `at`, carried forward piece by piece, and the
-    // feet from `frontier` on, which lag by `pending` m the stations of the pieces
-    // refitted so far: no pass over the whole chain or all the points per window.
-    let (mut at, mut x_at, mut sta_at) = (0usize, chain.start, 0.0);
-    let mut feet = LaggingFeet { feet, frontier: 0, pending: 0.0 };
-    let mut lo = 0;
-    // Cost per point of the windows so far, and the pieces the last window fitted
-    // beyond what it kept (from index `lo` on): the start of a retry.
-    let mut costs: Vec<f64> = vec![];
-    let mut tail: Vec<Piece> = vec![];
-    while lo < k_n {
-        // Each later window starts INIT_BACK pieces behind `lo`, from the chain's own
-        // state there (held): the pieces behind absorb what the chain so far left
-        // off the data, so nothing drifts, and the chain stays one G1/G2 curve.
-        let w0 = lo.saturating_sub(if lo == 0 { 0 } else { INIT_BACK });
-        let hi = (lo + INIT_WINDOW).min(k_n);
-        while at < w0 {
-            x_at = chain.end_state(at, &x_at);
-            sta_at += chain.pieces[at].length_m;
-            at += 1;
-        }
-        let s0 = sta_at;
-        let sta_of = |k: usize| s0 + chain.pieces[w0..k].iter().map(|p| p.length_m).sum::<f64>();
-        let a = if w0 == 0 { 0 } else { feet.partition(s0) };
-        let b = if hi == k_n { feet.len() } else { feet.partition(sta_of(hi)) };
-        feet.settle(b);
-        if b > a + 3 {
-            let idx: Vec<usize> = (a..b).collect();
-            let mut wfeet: Vec<f64> = feet.feet[a..b].iter().map(|f| f - s0).collect();
-            let mut w = chain.window(w0, hi, x_at);
-            let setup = Setup {
-                anchor_first: w0 == 0,
-                anchor_last: hi == k_n,
-                start_prior: None,
-                end_prior: None,
-                free_bias: estimate_bias && w0 == 0,
-                free_start_kappa: w0 == 0 && w.start_kappa_free(),
-                fixed_start: w0 > 0,
-            };
-            let mut o = fit(&mut w, pts, &idx, &mut wfeet, &setup, INIT_MAX_ITERATIONS);
-            let per_point = |o: &crate::fit::FitOutcome| o.eval.cost / (b - a) as f64;
-            if !tail.is_empty()
-                && per_point(&o)
-                    > INIT_RETRY_RATIO * median(&costs[costs.len().saturating_sub(INIT_RETRY_OF)..])
-            {
-                // A window that began metres off can settle in a wrong basin (on a coil
-                // crossing itself every 1.3 km, bench family `loops`, at 135 times the
-                // noise, and model selection took 7.7 s instead of 1.1 s to repair it):
-                // again from the pieces the window before fitted here.
-                let mut retry = chain.window(w0, hi, x_at);
-                let from = lo - w0;
-                let to = (from + tail.len()).min(retry.pieces.len());
-                retry.pieces[from..to].copy_from_slice(&tail[..to - from]);
-                let mut retry_feet: Vec<f64> = feet.feet[a..b].iter().map(|f| f - s0).collect();
-                let r = fit(&mut retry, pts, &idx, &mut retry_feet, &setup, INIT_MAX_ITERATIONS);
-                crate::debug::log(|| {
-                    format!(
-                        "init window {w0}..{hi}: cost/point {:.3e}, from the last window's pieces {:.3e}",
-                        per_point(&o),
-                        per_point(&r)
-                    )
-                });
-                if r.eval.cost < o.eval.cost {
-                    (w, wfeet, o) = (retry, retry_feet, r);
-                }
-            }
-            costs.push(per_point(&o));
-            if crate::debug::enabled() {
-                log::debug!(target: crate::debug::DECISIONS,
-                    "init window {w0}..{hi} at {s0:.0} m: {} points, cost/point {:.3e}, {} it",
-                    b - a,
-                    o.eval.cost / (b - a) as f64,
-                    o.iterations
-                );
-            }
-            if w0 == 0 {
-                chain.start = w.start;
-                x_at = w.start;
-            }
-            // Keep up to the middle of the window (seen with data on both sides); the
-            // next window refits the rest from there. The last window keeps everything.
-            let keep_to = if hi == k_n { hi } else { lo + INIT_WINDOW / 2 };
-            let keep = keep_to - w0;
-            tail = w.pieces[keep..].to_vec();
-            let keep_end_old = sta_of(keep_to);
-            chain.pieces[w0..keep_to].copy_from_slice(&w.pieces[..keep]);
-            let keep_end_new = s0 + w.pieces[..keep].iter().map(|p| p.length_m).sum::<f64>();
-            // Feet are only nearly monotone: on a track that wanders back on itself
-            // the one found for the kept end may lie before the window's first.
-            let c = if hi == k_n { b } else { feet.partition(keep_end_old).clamp(a, b) };
-            for (f, wf) in feet.feet[a..c].iter_mut().zip(&wfeet) {
-                *f = wf + s0;
-            }
-            // Points further on keep their place relative to the kept pieces' end.
-            feet.shift_from(c, keep_end_new - keep_end_old);
-        } else {
-            tail.clear();
-        }
-        if hi == k_n {
-            break;
-        }
-        lo += INIT_WINDOW / 2;
-    }
-    feet.settle(feet.len());
-}
-
-/// Foot stations of which those from `frontier` on still lack `pending` m: shifts of
-/// everything beyond a point, applied lazily.
-struct LaggingFeet<'a> {
-    feet: &'a mut [f64],
-    frontier: usize,
-    pending: f64,
-}
-
-impl LaggingFeet<'_> {
-    fn len(&self) -> usize {
-        self.feet.len()
-    }
-
-    /// The first index whose (shifted) foot station is not below `station_m` (feet
-    /// are nearly monotone).
-    fn partition(&self, station_m: f64) -> usize {
-        let settled = self.feet[..self.frontier].partition_point(|&f| f < station_m);
-        if settled < self.frontier {
-            return settled;
-        }
-        let pending = self.pending;
-        self.frontier + self.feet[self.frontier..].partition_point(|&f| f + pending < station_m)
-    }
-
-    /// Applies the pending shift to the feet before `to`.
-    fn settle(&mut self, to: usize) {
-        if to > self.frontier {
-            self.feet[self.frontier..to].iter_mut().for_each(|f| *f += self.pending);
-            self.frontier = to;
-        }
-    }
-
-    /// Shifts the feet from index `from` on by `shift_m`.
-    fn shift_from(&mut self, from: usize, shift_m: f64) {
-        self.settle(from);
-        self.feet[from..self.frontier].iter_mut().for_each(|f| *f += shift_m);
-        self.pending += shift_m;
-    }
-}
-
-/// A window of [`sequential_init`] whose cost per point ends above this many times the
-/// median of the [`INIT_RETRY_OF`] windows before it is fitted again from the pieces the window before
-/// fitted there (the better of the two is kept).
-const INIT_RETRY_RATIO: f64 = 10.0;
-
-/// Windows before it that a window of [`sequential_init`] is compared with.
-const INIT_RETRY_OF: usize = 15;
-
-/// The median of `values` (`+∞` when there are none).
-fn median(values: &[f64]) -> f64 {
-    if values.is_empty() {
-        return f64::INFINITY;
-    }
-    let mut v = values.to_vec();
-    v.sort_by(f64::total_cmp);
-    v[v.len() / 2]
-}
-
-/// Pieces behind its first new piece that each window of [`sequential_init`] refits.
-const INIT_BACK: usize = 3;
-
 /// Curvature below which a dead-reckoned track's arcs are taken for drift (R > 20 km),
 /// see [`crate::select::Noise::line_below_kappa`].
 const DR_TANGENT_KAPPA: f64 = 5e-5;
@@ -833,10 +457,6 @@ fn flatten(chain: &mut Chain, kappa: f64) -> bool {
     changed
 }
 
-/// Largest relative difference between a recovered alignment's length and the arc
-/// length of the smoothed positions (plus 10 m).
-const MAX_LENGTH_MISMATCH: f64 = 0.05;
-
 /// Curvature below which any arc is a tangent: that of
 /// [`RecoverOptions::max_curve_radius_m`], on a dead-reckoned track at least
 /// [`DR_TANGENT_KAPPA`].
@@ -846,144 +466,6 @@ pub(crate) fn line_below_kappa(opts: &RecoverOptions, dr_prior: bool) -> f64 {
         k.max(DR_TANGENT_KAPPA)
     } else {
         k
-    }
-}
-
-/// Quality, profile, design checks and the curvature series of a fitted model.
-fn finish(input: &Input, opts: &RecoverOptions, prep: &Prepared, fitted: Fitted) -> Result<Recovery> {
-    let Prepared { origin, c, obs, .. } = prep;
-    let origin = *origin;
-    let Fitted { chain, feet, out, setup, params, blocks, .. } = fitted;
-    let sum_sq: f64 = out.eval.stages.iter().map(|s| s.sum_sq_m2).sum();
-    let n_pts: usize = out.eval.stages.iter().map(|s| s.points).sum();
-    let residual_rms_m = (sum_sq / n_pts.max(1) as f64).sqrt();
-    if residual_rms_m.is_nan() || residual_rms_m > crate::MAX_RESIDUAL_RMS_M {
-        return Err(Error::invalid(
-            "trajectory",
-            format!(
-                "the best alignment found misses it by {residual_rms_m:.1} m RMS (a road's alignment fits \
-                 its trajectory within {} m): the positions are too noisy or do not follow a road's \
-                 tangents, arcs and clothoids",
-                crate::MAX_RESIDUAL_RMS_M
-            ),
-        ));
-    }
-    // An alignment much shorter or longer than the track it fits describes another one.
-    let observed_m = obs.stations[obs.stations.len() - 1];
-    let fitted_m = chain.length_m();
-    if (fitted_m - observed_m).abs() > MAX_LENGTH_MISMATCH * observed_m + 10.0 {
-        return Err(Error::invalid(
-            "trajectory",
-            format!(
-                "the best alignment found is {fitted_m:.1} m long where the positions cover \
-                 {observed_m:.1} m: they do not follow one road's tangents, arcs and clothoids"
-            ),
-        ));
-    }
-    let estimate_bias = setup.free_bias;
-    let dof = (out.eval.residuals as f64 - params as f64).max(1.0);
-    let var0 = out.eval.cost / dof;
-    let cov = covariances(&out.eval.stages, &setup);
-    let stated = input.sigma_m.is_some_and(|s| s.iter().any(|v| v.is_finite() && *v > 0.0));
-    // σ's under the correlated noise the residuals show (σ₀²·τ·(JᵀWJ)⁻¹), and
-    // absolute positions no better than the trajectory's own σ there.
-    let honest = uncertainty::Honest::new(c, stated, &chain, &feet, &out);
-    let sigma0 = var0.sqrt();
-    let var0 = var0 * honest.tau;
-    let bias_est = bias_of(&chain);
-    let mut xs = chain.clone().propagate();
-    let mut elements = Vec::with_capacity(chain.pieces.len());
-    // Geometry with the bias removed, from the fitted start pose.
-    let mut pose = Pose::new(chain.start[0] + origin.0, chain.start[1] + origin.1, chain.start[2]);
-    let stations = chain.stations();
-    for (k, p) in chain.pieces.iter().enumerate() {
-        let sta_k = stations[k];
-        let law = chain.law(k, &xs[k]);
-        let (k0, k1) = (law.k0, law.k_out);
-        let el = make_element(pose, p.length_m, k0, k1, p.kind)?;
-        let st = &out.eval.stages[k];
-        let cz = &cov[k];
-        let sig_l = cz[(NX, NX)].max(0.0).sqrt() * var0.sqrt();
-        let sig_k =
-            if law.has_kappa { cz[(NX + 1, NX + 1)] } else { cz[(XK, XK)] }.max(0.0).sqrt() * var0.sqrt();
-        let kk = if el.kind == ElementKind::Line { 0.0 } else { k1 };
-        let quality = ElementQuality {
-            sigma_radius_m: (el.kind != ElementKind::Line && kk != 0.0).then(|| sig_k / (kk * kk)),
-            sigma_length_m: Some(sig_l),
-            sigma_position_m: Some(
-                honest.position_sigma_m((cz[(0, 0)] + cz[(1, 1)]).max(0.0).sqrt() * var0.sqrt(), sta_k),
-            ),
-            residual_rms_m: (st.points > 0).then(|| (st.sum_sq_m2 / st.points as f64).sqrt()),
-            points: Some(st.points as u64),
-            design_check: None,
-        };
-        pose = el.end();
-        elements.push(Element { quality: Some(quality), ..el });
-    }
-    xs.clear();
-    let mut alignment = Alignment {
-        name: opts.name.clone(),
-        crs: input.crs.clone(),
-        sta_start_m: opts.sta_start_m,
-        elements,
-        profile: None,
-    };
-    // Vertical profile on the recovered stationing.
-    if c.h.iter().filter(|h| h.is_finite()).count() >= 10 {
-        let sta: Vec<f64> = feet.iter().map(|f| f + opts.sta_start_m).collect();
-        if let Some(fp) =
-            crate::profile::fit_profile_with(&sta, &c.h, &c.w, opts.min_grade_change_percent / 100.0)
-        {
-            alignment.profile = Some(fp.profile);
-        }
-    }
-    if let Some(v) = opts.design_speed_kmh {
-        crate::design::DesignTable::ras_l().check(&mut alignment, v)?;
-    }
-    let stationed = alignment.stationed();
-    let curvature = feet
-        .iter()
-        .zip(&obs.curve.curvature_per_m)
-        .map(|(f, k)| {
-            let sta = f + opts.sta_start_m;
-            let (el, local) = stationed.locate(sta);
-            CurvatureSample {
-                station_m: sta,
-                observed_per_m: k - bias_est,
-                fitted_per_m: alignment.elements[el].curvature_at(local),
-                element: el,
-            }
-        })
-        .collect();
-    let sigma_bias = cov.first().map(|c| c[(XB, XB)].max(0.0).sqrt() * var0.sqrt()).unwrap_or(f64::NAN);
-    Ok(Recovery {
-        alignment,
-        curvature,
-        heading_bias_per_m: estimate_bias.then_some((bias_est, sigma_bias)),
-        residual_rms_m,
-        sigma0,
-        smoothing_lambda: obs.lambda,
-        smoothing_bandwidth_m: obs.bandwidth_m,
-        points_used: c.e.len(),
-        iterations: out.iterations,
-        blocks,
-        noise: None,
-    })
-}
-
-fn bias_of(chain: &Chain) -> f64 {
-    chain.start[XB]
-}
-
-/// An element of the given kind, demoted when its curvatures say otherwise.
-fn make_element(pose: Pose, l: f64, k0: f64, k1: f64, kind: ElementKind) -> Result<Element> {
-    match kind {
-        ElementKind::Line => Element::line(pose, l),
-        ElementKind::Arc if k0 == 0.0 => Element::line(pose, l),
-        ElementKind::Arc => Element::arc(pose, l, k0),
-        ElementKind::Clothoid if k0 == k1 && k0 == 0.0 => Element::line(pose, l),
-        ElementKind::Clothoid if k0 == k1 => Element::arc(pose, l, k0),
-        ElementKind::Clothoid => Element::clothoid(pose, l, k0, k1),
     }
 }
 
