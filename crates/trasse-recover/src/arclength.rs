@@ -92,6 +92,7 @@ pub fn chord_stations(e: &[f64], n: &[f64]) -> Vec<f64> {
 /// (eq. 4.70–4.71): the parameter `t̃ = tᵢ + (L − L(tᵢ))/(L(tᵢ₊₁) − L(tᵢ))·(tᵢ₊₁ − tᵢ)`
 /// on the interval holding each target. Targets must be sorted; O(n + m) by a merge
 /// walk (the thesis uses bisection per target, with the same result).
+#[cfg(test)] // the pipeline no longer calls it; the tests check against it
 pub fn invert_cumulative(cum: &[f64], param: &[f64], targets: &[f64]) -> Vec<f64> {
     let mut out = Vec::with_capacity(targets.len());
     let mut i = 0;
@@ -112,6 +113,7 @@ pub fn invert_cumulative(cum: &[f64], param: &[f64], targets: &[f64]) -> Vec<f64
 }
 
 /// Equally spaced stations `0, Δ, 2Δ, …` up to `total_m` (eq. 4.69) and the last one.
+#[cfg(test)] // the pipeline no longer calls it; the tests check against it
 pub fn uniform_stations(total_m: f64, step_m: f64) -> Vec<f64> {
     let m = (total_m / step_m).floor() as usize;
     let mut v: Vec<f64> = (0..=m).map(|k| k as f64 * step_m).collect();

@@ -20,16 +20,6 @@ impl BandedSym {
         BandedSym { n, bw, band: vec![0.0; n * (bw + 1)] }
     }
 
-    /// Order of the matrix.
-    pub fn n(&self) -> usize {
-        self.n
-    }
-
-    /// Bandwidth (number of sub-diagonals).
-    pub fn bandwidth(&self) -> usize {
-        self.bw
-    }
-
     /// Entry `A[i][j]`; zero outside the band.
     pub fn get(&self, i: usize, j: usize) -> f64 {
         let (i, j) = if i >= j { (i, j) } else { (j, i) };

@@ -58,22 +58,25 @@
 
 // Banded solvers and quadrature read best with explicit indices.
 #![allow(clippy::needless_range_loop)]
+// The walk through the stages above links the crate-private modules that implement
+// them: `cargo doc --document-private-items` renders those links for a maintainer.
+#![allow(rustdoc::private_intra_doc_links)]
 
-pub mod arclength;
+pub(crate) mod arclength;
 mod autocorr;
-pub mod banded;
-pub mod chain;
-pub mod curvature;
+pub(crate) mod banded;
+pub(crate) mod chain;
+pub(crate) mod curvature;
 mod debug;
-pub mod design;
-pub mod fit;
-pub mod profile;
+pub(crate) mod design;
+pub(crate) mod fit;
+pub(crate) mod profile;
 mod recover;
-pub mod resegment;
-pub mod segment;
-pub mod select;
-pub mod simplify;
-pub mod spline;
+pub(crate) mod resegment;
+pub(crate) mod segment;
+pub(crate) mod select;
+pub(crate) mod simplify;
+pub(crate) mod spline;
 
 use trasse_core::registry::CurvatureSample;
 use trasse_core::{Alignment, Error, Result, Trajectory};

@@ -89,6 +89,7 @@ const GRADE_CHANGE_Z: f64 = 3.0;
 /// Recovers a profile from heights `h` at stations `s` (sorted), weights `w = 1/σ²`,
 /// with PVIs of grade changes below [`MIN_GRADE_CHANGE`] merged.
 /// `None` when there are too few finite heights (fewer than 10).
+#[cfg(test)] // the pipeline no longer calls it; the tests check against it
 pub fn fit_profile(s: &[f64], h: &[f64], w: &[f64]) -> Option<FittedProfile> {
     fit_profile_with(s, h, w, MIN_GRADE_CHANGE)
 }

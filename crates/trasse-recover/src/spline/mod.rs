@@ -14,7 +14,7 @@ mod interp;
 mod smooth;
 
 pub use interp::interpolate_not_a_knot;
-pub use smooth::{smooth, smooth_pair, smooth_pair_interior, Smoothed, SmoothingChoice};
+pub use smooth::{smooth_pair, smooth_pair_interior, SmoothingChoice};
 
 /// A C¹ piecewise cubic in Hermite form (C² for the splines built here).
 #[derive(Debug, Clone, PartialEq)]
@@ -40,6 +40,7 @@ pub struct SplinePoint {
 
 impl Spline {
     /// Index of the interval holding `x` (clamped to the first and last intervals).
+    #[cfg(test)] // the pipeline no longer calls it; the tests check against it
     pub fn interval(&self, x: f64) -> usize {
         let n = self.t.len();
         if n < 2 {
@@ -69,6 +70,7 @@ impl Spline {
     }
 
     /// Evaluates at `x`.
+    #[cfg(test)] // the pipeline no longer calls it; the tests check against it
     pub fn eval(&self, x: f64) -> SplinePoint {
         self.eval_in(self.interval(x), x)
     }

@@ -39,6 +39,7 @@ pub struct Smoothed {
 }
 
 /// Smooths one series `y(t)`; see [`smooth_pair`].
+#[cfg(test)] // the pipeline no longer calls it; the tests check against it
 pub fn smooth(t: &[f64], y: &[f64], weights: Option<&[f64]>, choice: SmoothingChoice) -> Smoothed {
     smooth_pair(t, &[y], weights, choice)
 }
