@@ -62,21 +62,21 @@
 // them: `cargo doc --document-private-items` renders those links for a maintainer.
 #![allow(rustdoc::private_intra_doc_links)]
 
-pub(crate) mod arclength;
+mod arclength;
 mod autocorr;
-pub(crate) mod banded;
-pub(crate) mod chain;
-pub(crate) mod curvature;
+mod banded;
+mod chain;
+mod curvature;
 mod debug;
-pub(crate) mod design;
-pub(crate) mod fit;
-pub(crate) mod profile;
+mod design;
+mod fit;
+mod profile;
 mod recover;
-pub(crate) mod resegment;
-pub(crate) mod segment;
-pub(crate) mod select;
-pub(crate) mod simplify;
-pub(crate) mod spline;
+mod resegment;
+mod segment;
+mod select;
+mod simplify;
+mod spline;
 
 use trasse_core::registry::CurvatureSample;
 use trasse_core::{Alignment, Error, Result, Trajectory};
