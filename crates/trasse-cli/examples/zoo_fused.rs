@@ -6,8 +6,10 @@
 //! Time is recovery's share only (µs per fused epoch).
 //!
 //! ```text
-//! cargo run --release -p trasse-cli --example zoo_fused -- [--families fused-thesis,fused-loop] [--seeds 1-8] [--quick] [--markdown]
+//! cargo run --release -p trasse-cli --example zoo_fused -- [--families fused-thesis,fused-loop] [--seeds 1-8] [--quick] [--markdown] [--keep DIR]
 //! ```
+//! `--keep DIR` keeps every simulated drive as `DIR/<family>-seed<N>/` (with its
+//! `truth.json`), for `trasse convert` and `trasse compare` on a case.
 //! Families: `fused-thesis` (the thesis §5.2 track with its profile), `fused-long-arcs`,
 //! `fused-loop` and `fused-short-elements` (the truths of the zoo families of those
 //! names for the same seed).
@@ -34,6 +36,7 @@ fn main() {
     let mut families: Vec<String> = FAMILIES.iter().map(|s| s.to_string()).collect();
     let mut seeds: Vec<u64> = (1..=8).collect();
     let mut markdown = false;
+    let mut keep: Option<std::path::PathBuf> = None;
     let mut it = std::env::args().skip(1);
     let fail = |msg: String| -> ! {
         eprintln!("zoo_fused: {msg}");
@@ -54,6 +57,9 @@ fn main() {
             }
             "--quick" => seeds = vec![1, 2],
             "--markdown" => markdown = true,
+            "--keep" => {
+                keep = Some(it.next().unwrap_or_else(|| fail("--keep needs a directory".into())).into())
+            }
             "--bench" => {}
             other => fail(format!("unknown argument {other:?}")),
         }
@@ -65,13 +71,17 @@ fn main() {
         let mut outs = Vec::new();
         for &seed in &seeds {
             let track = track(family, seed);
-            let dir = tempfile::tempdir().expect("a temporary directory");
+            let temp = tempfile::tempdir().expect("a temporary directory");
+            let dir = match &keep {
+                Some(k) => k.join(format!("{family}-seed{seed}")),
+                None => temp.path().to_path_buf(),
+            };
             let options = SimOptions { seed, imu_binary: true, ..SimOptions::default() };
-            if let Err(e) = simulate_drive(&track, &options, dir.path()) {
+            if let Err(e) = simulate_drive(&track, &options, &dir) {
                 println!("  seed {seed}: simulation failed: {e}");
                 continue;
             }
-            let out = match process_drive(dir.path(), &Settings::default(), &|_| {}) {
+            let out = match process_drive(&dir, &Settings::default(), &|_| {}) {
                 Ok(p) => Outcome {
                     seed,
                     points: p.trajectory.epochs.len(),
