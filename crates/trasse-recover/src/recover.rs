@@ -54,6 +54,26 @@ pub(crate) struct Input<'a> {
 /// the whole run (was 43 s), no family worse.
 const CORRELATED_EXCESS_MAX: f64 = 100.0;
 
+/// What a right alignment leaves, in weight units: the spline's noise variance, or
+/// under an identified Gauss–Markov noise its variance where that is larger but within
+/// [`CORRELATED_EXCESS_MAX`] of the spline's. The spline follows a correlated error
+/// down to its kernel width, an alignment only down to its elements' lengths, so a
+/// right fit leaves more than the spline does; taking the spline's as the noise sent
+/// such tracks through the fallback's finer fits (zoo `gm-tau100-10hz` and `multipath`
+/// seed 2: 16 elements for 13; with this, 13).
+fn fit_noise_variance(prep: &Prepared, noise: &crate::NoiseEstimate) -> f64 {
+    let gm_var = prep.mean_weight() * noise.sigma_m * noise.sigma_m;
+    let spline_var = prep.obs.noise_var;
+    if noise.kind == crate::NoiseKind::GaussMarkov
+        && gm_var > spline_var
+        && gm_var <= CORRELATED_EXCESS_MAX * spline_var
+    {
+        gm_var
+    } else {
+        spline_var
+    }
+}
+
 /// Runs the pipeline.
 pub(crate) fn run(input: &Input, opts: &RecoverOptions) -> Result<Recovery> {
     let count = input.e.len();
@@ -85,9 +105,7 @@ pub(crate) fn run(input: &Input, opts: &RecoverOptions) -> Result<Recovery> {
     }
     let t_obs = std::time::Instant::now();
     let obs = observe(&c, opts, sigma_known);
-    if crate::debug::enabled() {
-        log::debug!(target: crate::debug::DECISIONS, "observe: {:.3} s", t_obs.elapsed().as_secs_f64());
-    }
+    log::debug!(target: crate::debug::DECISIONS, "observe: {:.3} s", t_obs.elapsed().as_secs_f64());
     let total = obs.stations[obs.stations.len() - 1];
     if total < 10.0 {
         return Err(Error::invalid("trajectory", format!("covers only {total:.1} m")));
@@ -105,19 +123,11 @@ pub(crate) fn run(input: &Input, opts: &RecoverOptions) -> Result<Recovery> {
     let lag = ((2.0 * obs.bandwidth_m / step).ceil() as usize).max(1);
     let sigma_cells = cell_sigmas(&kappa_cells, sigma_k, lag);
     let min_cells = ((opts.min_element_m / step).ceil() as usize).max(2);
-    let mut prep = Prepared { origin, c, obs, kappa_cells, sigma_cells, step, min_cells, sigma_k, lag };
+    let prep = Prepared { origin, c, obs, kappa_cells, sigma_cells, step, min_cells, sigma_k, lag };
     // The noise model follows the data, not the trajectory's source label; it is
     // identified whatever the heading-bias mode, for the σ's (`apply_process`).
     let noise = noise::identify(&prep, opts);
-    // Under a correlated noise a right alignment leaves more than the spline does.
-    let gm_var = prep.mean_weight() * noise.sigma_m * noise.sigma_m;
-    let spline_var = prep.obs.noise_var;
-    if noise.kind == crate::NoiseKind::GaussMarkov
-        && gm_var > spline_var
-        && gm_var <= CORRELATED_EXCESS_MAX * spline_var
-    {
-        prep.obs.model_noise_var = gm_var;
-    }
+    let fit_var = fit_noise_variance(&prep, &noise);
     let dead_reckoning = match opts.heading_bias {
         HeadingBias::Off => false,
         HeadingBias::Estimate => true,
@@ -140,9 +150,7 @@ pub(crate) fn run(input: &Input, opts: &RecoverOptions) -> Result<Recovery> {
         let bic = |m: &Fitted| {
             (n / f) * (m.out.eval.cost / n).max(1e-300).ln() + m.params as f64 * (n / f).max(2.0).ln()
         };
-        if crate::debug::enabled() {
-            log::debug!(target: crate::debug::DECISIONS, "bias model BIC {:.2} vs none {:.2} (inflation {f:.1})", bic(&with), bic(&without));
-        }
+        log::debug!(target: crate::debug::DECISIONS, "bias model BIC {:.2} vs none {:.2} (inflation {f:.1})", bic(&with), bic(&without));
         // Only very strong evidence (ΔBIC > 10, Kass & Raftery 1995) buys the bias: a
         // heading random walk also leans the tangents, and removing it as a bias then
         // rotates the true geometry away.
@@ -157,7 +165,7 @@ pub(crate) fn run(input: &Input, opts: &RecoverOptions) -> Result<Recovery> {
         // noise the fallback's test assumes.)
         fit_model(&prep, opts, false, true)
     } else {
-        blocks::fit_in_blocks(&prep, opts).unwrap_or_else(|| fit_with_fallback(&prep, opts))
+        blocks::fit_in_blocks(&prep, opts, fit_var).unwrap_or_else(|| fit_with_fallback(&prep, opts, fit_var))
     };
     let mut rec = finish(input, opts, &prep, fitted)?;
     uncertainty::apply_process(&mut rec, &noise);
@@ -173,10 +181,9 @@ const FAILED_FIT_VARIANCE_RATIO: f64 = 2.0;
 /// [`fit_model`], and when its residuals are far above the noise the data show, again
 /// from finer segmentations (more, shorter initial pieces follow the data closely
 /// enough for the least squares to converge; model selection merges them back); the
-/// lowest BIC wins.
-fn fit_with_fallback(prep: &Prepared, opts: &RecoverOptions) -> Fitted {
+/// lowest BIC wins. `var`: what a right alignment leaves ([`fit_noise_variance`]).
+fn fit_with_fallback(prep: &Prepared, opts: &RecoverOptions, var: f64) -> Fitted {
     let first = fit_model(prep, opts, false, false);
-    let var = prep.obs.model_noise_var;
     if !var.is_finite() || var <= 0.0 {
         return first;
     }

@@ -24,22 +24,25 @@ pub fn design(length_m: f64, seed: u64) -> Alignment {
         let k = if rng.random_bool(0.5) { 1.0 / r } else { -1.0 / r };
         let cl = rng.random_range(40.0..200.0);
         let arc = rng.random_range(50.0..400.0);
-        specs.push(ElementSpec::Line { length_m: line });
-        specs.push(ElementSpec::Clothoid {
-            length_m: cl,
-            curvature_start_per_m: 0.0,
-            curvature_end_per_m: k,
-        });
-        specs.push(ElementSpec::Arc { length_m: arc, curvature_per_m: k });
-        specs.push(ElementSpec::Clothoid {
-            length_m: cl,
-            curvature_start_per_m: k,
-            curvature_end_per_m: 0.0,
-        });
-        total += line + 2.0 * cl + arc;
+        total += push_curve(&mut specs, line, cl, arc, k);
     }
     specs.push(ElementSpec::Line { length_m: 200.0 });
     Alignment::from_chain("bench", Pose::new(500_000.0, 5_400_000.0, 0.7), 0.0, &specs).expect("valid chain")
+}
+
+/// Appends a tangent of `line_m`, a clothoid of `clothoid_m` to curvature `kappa`, an
+/// arc of `arc_m` and the clothoid back to the tangent; their length, m.
+fn push_curve(specs: &mut Vec<ElementSpec>, line_m: f64, clothoid_m: f64, arc_m: f64, kappa: f64) -> f64 {
+    let clothoid = |k0: f64, k1: f64| ElementSpec::Clothoid {
+        length_m: clothoid_m,
+        curvature_start_per_m: k0,
+        curvature_end_per_m: k1,
+    };
+    specs.push(ElementSpec::Line { length_m: line_m });
+    specs.push(clothoid(0.0, kappa));
+    specs.push(ElementSpec::Arc { length_m: arc_m, curvature_per_m: kappa });
+    specs.push(clothoid(kappa, 0.0));
+    line_m + 2.0 * clothoid_m + arc_m
 }
 
 /// `n` noisy positions (easting, northing, m) 1 m apart along [`design`] (seed 7).
@@ -134,19 +137,7 @@ pub fn family(name: &str, n: usize) -> Option<(Vec<f64>, Vec<f64>)> {
             let mut specs = vec![];
             let mut total = 0.0;
             while total < n as f64 + 1.0 {
-                specs.push(ElementSpec::Line { length_m: 300.0 });
-                specs.push(ElementSpec::Clothoid {
-                    length_m: cl,
-                    curvature_start_per_m: 0.0,
-                    curvature_end_per_m: k,
-                });
-                specs.push(ElementSpec::Arc { length_m: arc, curvature_per_m: k });
-                specs.push(ElementSpec::Clothoid {
-                    length_m: cl,
-                    curvature_start_per_m: k,
-                    curvature_end_per_m: 0.0,
-                });
-                total += 300.0 + 2.0 * cl + arc;
+                total += push_curve(&mut specs, 300.0, cl, arc, k);
             }
             specs.push(ElementSpec::Line { length_m: 200.0 });
             let a = Alignment::from_chain("loops", Pose::new(e0, n0, 0.7), 0.0, &specs).expect("valid chain");

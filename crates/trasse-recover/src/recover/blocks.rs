@@ -58,8 +58,9 @@ struct Join {
 
 /// The whole track's model from blocks, or `None` when the track is short enough to
 /// be recovered whole, or two blocks found no common boundary to join at (then the
-/// caller recovers it whole).
-pub(super) fn fit_in_blocks(prep: &Prepared, opts: &RecoverOptions) -> Option<Fitted> {
+/// caller recovers it whole). `fit_var`: what a right alignment leaves
+/// ([`super::fit_noise_variance`]), for each block's fallback.
+pub(super) fn fit_in_blocks(prep: &Prepared, opts: &RecoverOptions, fit_var: f64) -> Option<Fitted> {
     let n = prep.c.e.len();
     if opts.block_points == 0 || n <= opts.block_points {
         return None;
@@ -81,7 +82,7 @@ pub(super) fn fit_in_blocks(prep: &Prepared, opts: &RecoverOptions) -> Option<Fi
         .map(|&(a, b)| {
             let t = std::time::Instant::now();
             let sub = block_of(prep, a, b);
-            let fitted = fit_with_fallback(&sub, opts);
+            let fitted = fit_with_fallback(&sub, opts, fit_var);
             crate::debug::log(|| {
                 let secs = t.elapsed().as_secs_f64();
                 format!("block of points {a}..{b}: {} pieces, {secs:.3} s", fitted.chain.pieces.len())

@@ -153,14 +153,12 @@ pub(super) fn sequential_init(chain: &mut Chain, pts: &Points, feet: &mut [f64],
                 }
             }
             costs.push(per_point(&o));
-            if crate::debug::enabled() {
-                log::debug!(target: crate::debug::DECISIONS,
-                    "init window {w0}..{hi} at {s0:.0} m: {} points, cost/point {:.3e}, {} it",
-                    b - a,
-                    o.eval.cost / (b - a) as f64,
-                    o.iterations
-                );
-            }
+            log::debug!(target: crate::debug::DECISIONS,
+                "init window {w0}..{hi} at {s0:.0} m: {} points, cost/point {:.3e}, {} it",
+                b - a,
+                o.eval.cost / (b - a) as f64,
+                o.iterations
+            );
             if w0 == 0 {
                 chain.start = w.start;
                 x_at = w.start;

@@ -19,14 +19,6 @@ pub(super) struct Observed {
     /// Lateral noise variance in weight units, `RSS/(n − dof)` of the smoothing spline
     /// (NaN when interpolating): what a right model leaves.
     pub(super) noise_var: f64,
-    /// What a right alignment leaves, same units: `noise_var`, or under an identified
-    /// correlated (Gauss–Markov) noise its probe fit's variance where that is larger
-    /// but within [`super::CORRELATED_EXCESS_MAX`] of it — the spline follows the correlated
-    /// error down to its kernel width, an alignment only down to its elements' lengths,
-    /// so a right fit leaves more than the spline does, and taking the spline's as the
-    /// noise sent such tracks through the fallback's finer fits (zoo `gm-tau100-10hz`
-    /// and `multipath` seed 2: 16 elements for 13; with this, 13).
-    pub(super) model_noise_var: f64,
 }
 
 pub(super) fn observe(c: &Cleaned, opts: &RecoverOptions, sigma_known: bool) -> Observed {
@@ -71,7 +63,7 @@ pub(super) fn observe(c: &Cleaned, opts: &RecoverOptions, sigma_known: bool) -> 
         }
     };
     let curve = curvature::at_knots(&se, &sn);
-    Observed { stations: s, curve, lambda, bandwidth_m: bw, noise_var, model_noise_var: noise_var }
+    Observed { stations: s, curve, lambda, bandwidth_m: bw, noise_var }
 }
 
 /// Radius below which no vehicle turns, m: a van's turning circle has a radius of about

@@ -76,14 +76,12 @@ impl SelectionContext<'_> {
                     (sta[e.first.saturating_sub(DIRTY_MARGIN)], to)
                 })
                 .collect();
-            if crate::debug::enabled() {
-                log::debug!(target: crate::debug::DECISIONS,
-                    "selection: {} edits, var_eff {:.3e} ln n {:.2}",
-                    edits.len(),
-                    noise.0.var_eff,
-                    noise.0.ln_n
-                );
-            }
+            log::debug!(target: crate::debug::DECISIONS,
+                "selection: {} edits, var_eff {:.3e} ln n {:.2}",
+                edits.len(),
+                noise.0.var_eff,
+                noise.0.ln_n
+            );
             if edits.is_empty() {
                 break;
             }

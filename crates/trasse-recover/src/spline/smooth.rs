@@ -153,9 +153,7 @@ fn smooth_scored(
         lambda *= 0.1;
         fit = score_fit(lambda, true).1;
     }
-    if crate::debug::enabled() {
-        log::debug!(target: crate::debug::DECISIONS, "chosen λ {lambda:.6e} h {:.4} m", (lambda * mean_h / mean_w).powf(0.25));
-    }
+    log::debug!(target: crate::debug::DECISIONS, "chosen λ {lambda:.6e} h {:.4} m", (lambda * mean_h / mean_w).powf(0.25));
     let splines = fit.values.iter().zip(&fit.gammas).map(|(g, gamma)| hermite(t, g, gamma)).collect();
     Smoothed {
         splines,
