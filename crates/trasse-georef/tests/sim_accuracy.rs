@@ -135,20 +135,7 @@ fn fused_without_sbet_meets_the_accuracy_goals() {
             .iter()
             .max_by(|a, b| (a.end_s - a.start_s).total_cmp(&(b.end_s - b.start_s)))
             .unwrap();
-        let err_at = |t: f64| -> f64 {
-            let k = g.trajectory.epochs.partition_point(|e| e.time_s < t).min(g.trajectory.epochs.len() - 1);
-            let e = &g.trajectory.epochs[k];
-            let (x, y) = truth.error(e.time_s, e.easting_m, e.northing_m).unwrap();
-            x.hypot(y)
-        };
-        let inside = g
-            .trajectory
-            .epochs
-            .iter()
-            .filter(|e| e.time_s > outage.start_s && e.time_s < outage.end_s)
-            .map(|e| err_at(e.time_s))
-            .fold(0.0, f64::max);
-        let growth = inside - err_at(outage.start_s).min(err_at(outage.end_s));
+        let growth = truth.outage_growth_m(&g.trajectory, outage.start_s, outage.end_s);
         let last = g.trajectory.epochs.last().unwrap();
         let final_heading = truth.heading_error(last.time_s, last.heading_rad).unwrap().to_degrees();
         eprintln!("seed {seed}: height RMS {:.3} m vs raw fixes {raw_h:.3} m", a.height_rms_m);

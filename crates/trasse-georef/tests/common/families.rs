@@ -134,26 +134,11 @@ pub fn run_family(family: &Family, seed: u64) -> FamilyRun {
     let accuracy = compare(&g.trajectory, &d.truth.trajectory);
     let raw: Vec<f64> = d.truth.gnss_error_m.iter().map(|e| e[1].hypot(e[2])).collect();
     let truth = TruthSeries::new(&d.truth.trajectory);
-    let err_at = |t: f64| -> f64 {
-        let ep = &g.trajectory.epochs;
-        let k = ep.partition_point(|e| e.time_s < t).min(ep.len() - 1);
-        let (x, y) = truth.error(ep[k].time_s, ep[k].easting_m, ep[k].northing_m).unwrap_or((0.0, 0.0));
-        x.hypot(y)
-    };
     let outage_growth_m = g
         .report
         .fusion
         .as_ref()
         .and_then(|f| f.outages.iter().max_by(|a, b| (a.end_s - a.start_s).total_cmp(&(b.end_s - b.start_s))))
-        .map_or(0.0, |o| {
-            let inside = g
-                .trajectory
-                .epochs
-                .iter()
-                .filter(|e| e.time_s > o.start_s && e.time_s < o.end_s)
-                .map(|e| err_at(e.time_s))
-                .fold(0.0, f64::max);
-            inside - err_at(o.start_s).min(err_at(o.end_s))
-        });
+        .map_or(0.0, |o| truth.outage_growth_m(&g.trajectory, o.start_s, o.end_s));
     FamilyRun { accuracy, raw_rms_m: rms(&raw), outage_growth_m, georef: g, truth: d.truth }
 }

@@ -71,6 +71,23 @@ impl TruthSeries {
     pub fn speed(&self, t: f64) -> f64 {
         interpolate(&self.t, &self.speed, t).unwrap_or(0.0)
     }
+    /// How much the horizontal error of `traj` grows through an outage from `start_s`
+    /// to `end_s`: its largest inside against the smaller at the two ends (the epoch at
+    /// or after each time), m.
+    pub fn outage_growth_m(&self, traj: &Trajectory, start_s: f64, end_s: f64) -> f64 {
+        let ep = &traj.epochs;
+        let err_at = |t: f64| -> f64 {
+            let k = ep.partition_point(|e| e.time_s < t).min(ep.len() - 1);
+            let (x, y) = self.error(ep[k].time_s, ep[k].easting_m, ep[k].northing_m).unwrap_or((0.0, 0.0));
+            x.hypot(y)
+        };
+        let inside = ep
+            .iter()
+            .filter(|e| e.time_s > start_s && e.time_s < end_s)
+            .map(|e| err_at(e.time_s))
+            .fold(0.0, f64::max);
+        inside - err_at(start_s).min(err_at(end_s))
+    }
 }
 
 /// Accuracy figures of a trajectory against the truth.
