@@ -387,6 +387,13 @@ fn settle_model(
         estimate_bias,
         dr_prior,
     );
+    // The fit may have flattened an arc beyond the largest curve radius since it was
+    // flattened above (a 37 m arc of R 40 km between two lines, holding a kink of
+    // 0.05°): that is a tangent whatever it costs, as the option says.
+    if flatten(&mut chain, line_below_kappa(opts, dr_prior)) {
+        let setup = Setup::whole_chain(&chain, estimate_bias);
+        out = fit(&mut chain, pts, idx, &mut feet, &setup, opts.max_iterations);
+    }
     let setup = Setup::whole_chain(&chain, estimate_bias);
     let params = free_parameters(&chain, &setup);
     let noise = noise_model(&chain, &out.eval, pts, &feet, idx, &setup);
