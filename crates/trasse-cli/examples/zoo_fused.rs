@@ -86,7 +86,7 @@ fn main() {
                     seed,
                     points: p.trajectory.epochs.len(),
                     secs: p.timings.recover_s,
-                    result: Ok(score(&track.alignment, &p.alignment)),
+                    result: Ok(score(&track.alignment, &p.alignments[0])),
                 },
                 Err(e) => Outcome { seed, points: 0, secs: 0.0, result: Err(e.to_string()) },
             };

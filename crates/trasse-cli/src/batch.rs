@@ -302,7 +302,7 @@ fn one_drive(
         status: Status::Converted,
         error: None,
         input_sha256: Some(p.input_sha256.clone()),
-        elements: Some(p.alignment.elements.len()),
+        elements: Some(p.alignments.iter().map(|a| a.elements.len()).sum()),
         outputs,
         warnings: p.warnings.clone(),
         seconds: start.elapsed().as_secs_f64(),

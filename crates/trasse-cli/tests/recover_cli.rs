@@ -25,7 +25,11 @@ fn recover_writes_the_alignment_and_warns_without_a_crs() {
     assert!(with.status.success(), "{stderr}");
     assert!(!stderr.contains("warning"), "{stderr}");
     let listed: Vec<&str> = std::str::from_utf8(&with.stdout).unwrap().lines().collect();
-    assert_eq!(listed, [path("a/t.alignment.json"), path("a/t.xml")]);
+    assert_eq!(listed, [path("a/t.alignment.json"), path("a/t.passes.json"), path("a/t.xml")]);
+    let layout: trasse_core::passes::DriveLayout =
+        serde_json::from_str(&std::fs::read_to_string(path("a/t.passes.json")).unwrap()).unwrap();
+    assert_eq!(layout.passes.len(), 1, "one road driven once");
+    assert!(layout.connectors.is_empty());
     let xml = std::fs::read_to_string(path("a/t.xml")).unwrap();
     assert!(xml.contains("<CoordinateSystem") && xml.contains("epsgCode=\"25832\""), "{xml}");
     // The short track is 1500 m: line, clothoid, arc, clothoid, line and more.
@@ -94,12 +98,26 @@ fn out_of_range_smoothing_and_a_track_that_reverses_exit_2_without_outputs() {
     assert_eq!(out.status.code(), Some(2), "{stderr}");
     assert!(stderr.contains("max_curve_radius_m") && stderr.contains("outside"), "{stderr}");
     assert!(!out_dir.exists(), "nothing written");
-    // Out and back: once exit 0 and "1 elements over 0.1 m".
-    let out = trasse(&["recover", t, "--out", o]);
+    // Out and back as one pass (once exit 0 and "1 elements over 0.1 m"): refused.
+    let out = trasse(&["recover", t, "--out", o, "--passes", "whole"]);
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(2), "{stderr}");
     assert!(stderr.contains("reverses on itself"), "{stderr}");
     assert!(!out_dir.exists(), "nothing written");
+    let out = trasse(&["recover", t, "--out", o, "--passes", "both"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(
+        String::from_utf8_lossy(&out.stderr).contains("--passes both: expected merged, separate or whole")
+    );
+    // By default the reversal splits it into two passes over one road: one line.
+    let out = trasse(&["recover", t, "--out", o]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{stderr}");
+    assert!(stderr.contains("1 road (2 passes; connectors: 1 u_turn)"), "{stderr}");
+    let back = trasse_export_landxml::read_file(out_dir.join("t.xml")).unwrap();
+    assert_eq!(back.len(), 1);
+    assert_eq!(back[0].elements.len(), 1, "one line");
+    assert!(back[0].length_m() > 500.0 && back[0].length_m() < 600.0, "{}", back[0].length_m());
 }
 
 #[test]

@@ -28,6 +28,8 @@
 //! - [`registry`]: importer and exporter plugin traits and the registry `trasse formats` prints.
 //! - [`error`]: the error type with file/line/byte locations.
 //! - [`input`]: opening input files: regular files only, a size limit per kind.
+//! - [`passes`]: a drive's passes over roads and the connectors (U-turns, junction
+//!   turns, roundabouts, stops, gaps) between them.
 //! - [`naming`]: output file names from drive ids that cannot leave the output folder.
 //! - [`atomic`]: write-then-rename so that no half-written output is ever left behind.
 //! - [`calendar`]: Gregorian dates ↔ day counts (time stamps without a date crate).
@@ -41,6 +43,7 @@ pub mod crs;
 pub mod error;
 pub mod input;
 pub mod naming;
+pub mod passes;
 pub mod registry;
 pub mod serde_nan;
 pub mod stream;

@@ -86,6 +86,9 @@ pub struct ExportInput<'a> {
     pub crs: Option<&'a str>,
     /// Provenance of the drive (source files, times, settings), when the caller knows it.
     pub drive: Option<&'a DriveMetadata>,
+    /// The drive's passes over its roads ([`alignments`](Self::alignments), by index) and
+    /// the connectors between them, when recovery split it ([`crate::passes`]).
+    pub layout: Option<&'a crate::passes::DriveLayout>,
 }
 
 impl ExportInput<'_> {
@@ -307,6 +310,7 @@ mod tests {
             curvature: &[],
             crs: None,
             drive: None,
+            layout: None,
         };
         r.exporter("dummy").unwrap().export(&input, &p).unwrap();
         assert_eq!(std::fs::read_to_string(p).unwrap(), "d1");

@@ -5,7 +5,15 @@ use trasse_core::{Profile, Pvi};
 const CRS: &str = "EPSG:25832";
 
 fn input<'a>(alignments: &'a [Alignment], crs: Option<&'a str>) -> ExportInput<'a> {
-    ExportInput { drive_id: "d1", alignments, trajectory: None, curvature: &[], crs, drive: None }
+    ExportInput {
+        drive_id: "d1",
+        alignments,
+        trajectory: None,
+        curvature: &[],
+        crs,
+        drive: None,
+        layout: None,
+    }
 }
 
 /// A line 1 km due grid north on the central meridian of UTM 32 (E 500 000), where the

@@ -144,7 +144,15 @@ mod tests {
     }
 
     fn input<'a>(a: &'a [Alignment], crs: Option<&'a str>) -> ExportInput<'a> {
-        ExportInput { drive_id: "d9", alignments: a, trajectory: None, curvature: &[], crs, drive: None }
+        ExportInput {
+            drive_id: "d9",
+            alignments: a,
+            trajectory: None,
+            curvature: &[],
+            crs,
+            drive: None,
+            layout: None,
+        }
     }
 
     #[test]

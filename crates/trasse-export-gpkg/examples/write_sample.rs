@@ -109,6 +109,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         curvature: &curvature,
         crs: Some("EPSG:25832"),
         drive: Some(&meta),
+        layout: None,
     };
     match args.iter().position(|a| a == "--ogr").and_then(|i| args.get(i + 1)) {
         #[cfg(feature = "gdal")]

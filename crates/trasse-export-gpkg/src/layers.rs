@@ -16,7 +16,7 @@ pub const TRAJECTORY_SPACING_M: f64 = 1.0;
 pub const STATION_SPACING_M: f64 = 100.0;
 
 /// Names of every table this crate writes, in writing order.
-pub const TABLE_NAMES: [&str; 10] = [
+pub const TABLE_NAMES: [&str; 12] = [
     "alignment_elements",
     "tangent_points",
     "stations",
@@ -24,6 +24,8 @@ pub const TABLE_NAMES: [&str; 10] = [
     "vertical_elements",
     "curvature",
     "drives",
+    "passes",
+    "connectors",
     "gdf_attributes",
     "adas_profile",
     "layer_styles",
@@ -577,6 +579,114 @@ fn drives(input: &ExportInput<'_>) -> Table {
     t
 }
 
+/// The drive's passes over its roads ([`trasse_core::passes`]); one row, the drive as
+/// one pass over its one road, when recovery did not split it.
+fn passes(input: &ExportInput<'_>) -> Table {
+    let mut t = Table::new(
+        "passes",
+        "One row per pass over a road: which road (alignment), direction, lane offset, stations and times",
+        None,
+        &[
+            ("pass", Integer, "pass", "Number of the pass in the drive, from 1 in time order"),
+            ("alignment", Text, "alignment", "Name of the road's alignment the pass belongs to"),
+            ("direction", Text, "direction", "forward: in the alignment's station direction; reverse: against it"),
+            ("lane_offset", Real, "lane offset, m", "Lateral offset of the pass from the alignment (the centre of the driven lanes), m, positive left of the station direction"),
+            ("lane_offset_sigma", Real, "σ lane offset, m", "1σ of the lane offset under the residuals' correlation, m (empty for a road driven once)"),
+            ("sta_start", Real, "from station, m", "Lowest station of the road the pass covers, m"),
+            ("sta_end", Real, "to station, m", "Highest station of the road the pass covers, m"),
+            ("start_time", Real, "start, GPS s of week", "Time of the pass's first epoch, GPS seconds of the week"),
+            ("end_time", Real, "end, GPS s of week", "Time of the pass's last epoch, GPS seconds of the week"),
+            ("epoch_start", Integer, "first epoch", "Index of the pass's first trajectory epoch, from 1"),
+            ("epoch_end", Integer, "last epoch", "Index of the pass's last trajectory epoch, from 1"),
+        ],
+    );
+    let one;
+    let layout = match input.layout {
+        Some(l) => l,
+        None => {
+            one = single_pass(input);
+            &one
+        }
+    };
+    for (i, p) in layout.passes.iter().enumerate() {
+        let Some(a) = input.alignments.get(p.road) else { continue };
+        t.push(
+            input.drive_id,
+            None,
+            vec![
+                Value::Integer(i as i64 + 1),
+                Value::text(&a.name),
+                Value::text(if p.forward { "forward" } else { "reverse" }),
+                Value::real(p.lane_offset_m),
+                Value::opt_real(p.lane_offset_sigma_m.is_finite().then_some(p.lane_offset_sigma_m)),
+                Value::opt_real(p.station_m.0.is_finite().then_some(p.station_m.0)),
+                Value::opt_real(p.station_m.1.is_finite().then_some(p.station_m.1)),
+                Value::opt_real(p.time_s.0.is_finite().then_some(p.time_s.0)),
+                Value::opt_real(p.time_s.1.is_finite().then_some(p.time_s.1)),
+                Value::Integer(p.epochs.0 as i64 + 1),
+                Value::Integer(p.epochs.1 as i64),
+            ],
+        );
+    }
+    t
+}
+
+/// The layout of a drive that was not split: one pass over each alignment in turn (a
+/// caller without recovery's layout, e.g. a design written as a drive).
+fn single_pass(input: &ExportInput<'_>) -> trasse_core::passes::DriveLayout {
+    let n = input.trajectory.map_or(0, |t| t.epochs.len());
+    let time = |i: usize| input.trajectory.and_then(|t| t.epochs.get(i)).map_or(f64::NAN, |e| e.time_s);
+    let passes = match input.alignments {
+        [a] => vec![trasse_core::passes::Pass {
+            road: 0,
+            epochs: (0, n),
+            forward: true,
+            lane_offset_m: 0.0,
+            lane_offset_sigma_m: f64::NAN,
+            station_m: (a.sta_start_m, a.sta_end_m()),
+            time_s: (time(0), time(n.saturating_sub(1))),
+        }],
+        _ => vec![],
+    };
+    trasse_core::passes::DriveLayout { passes, connectors: vec![] }
+}
+
+/// The manoeuvres between passes (U-turns, junction turns, roundabouts, stops, gaps),
+/// reported instead of fitted.
+fn connectors(input: &ExportInput<'_>) -> Table {
+    let mut t = Table::new(
+        "connectors",
+        "Manoeuvres between passes (u_turn, junction_turn, roundabout, stop, gap, off_road), not fitted as design elements",
+        Some(GeometryType::Point),
+        &[
+            ("kind", Text, "kind", "u_turn, junction_turn, roundabout, stop, gap (no positions, and the drive did not go on along its road) or off_road"),
+            ("turn", Real, "turn, °", "Heading change from the pass before to the pass after, degrees, positive left"),
+            ("length", Real, "length, m", "Length driven through the manoeuvre, m (across a gap: the straight jump)"),
+            ("start_time", Real, "start, GPS s of week", "Time of the manoeuvre's first epoch, GPS seconds of the week"),
+            ("end_time", Real, "end, GPS s of week", "Time of the manoeuvre's last epoch, GPS seconds of the week"),
+            ("pass_before", Integer, "pass before", "Number of the pass before (passes.pass), empty at the drive's start"),
+            ("pass_after", Integer, "pass after", "Number of the pass after (passes.pass), empty at the drive's end"),
+        ],
+    );
+    for c in input.layout.map(|l| l.connectors.as_slice()).unwrap_or_default() {
+        let pass = |p: Option<usize>| p.map_or(Value::Null, |p| Value::Integer(p as i64 + 1));
+        t.push(
+            input.drive_id,
+            Some(Geometry::Point(c.easting_m, c.northing_m)),
+            vec![
+                Value::text(c.kind.as_str()),
+                Value::real(c.turn_deg),
+                Value::real(c.length_m),
+                Value::opt_real(c.time_s.0.is_finite().then_some(c.time_s.0)),
+                Value::opt_real(c.time_s.1.is_finite().then_some(c.time_s.1)),
+                pass(c.between.0),
+                pass(c.between.1),
+            ],
+        );
+    }
+    t
+}
+
 /// The GDF-style rows (`trasse_export_gdf::gdf_rows`) as a table; empty without a CRS.
 fn gdf_attributes(input: &ExportInput<'_>) -> Result<Table> {
     let mut t = Table::new(
@@ -693,6 +803,8 @@ pub fn build_tables(input: &ExportInput<'_>) -> Result<Vec<Table>> {
         vertical_elements(input),
         curvature(input),
         drives(input),
+        passes(input),
+        connectors(input),
         gdf_attributes(input)?,
         adas_profile(input)?,
     ])

@@ -148,6 +148,8 @@ pub fn default_styles(tables: &[Table]) -> Vec<LayerStyle> {
     let station_labels = labels("\"sta_label\"", 0);
     let trajectory = single(marker_symbol("0", "150,150,150", "0.8", "circle"));
     let adas = single(marker_symbol("0", "120,120,200", "0.8", "square"));
+    let connectors = single(marker_symbol("0", "230,120,0", "3.0", "star"));
+    let connector_labels = labels("\"kind\" || ' ' || round(\"turn\") || '°'", 0);
     let mut styles = vec![
         LayerStyle {
             table: "alignment_elements",
@@ -183,6 +185,13 @@ pub fn default_styles(tables: &[Table]) -> Vec<LayerStyle> {
             name: "trasse ADAS shape points",
             description: "ADAS shape points every 5 m",
             qml: qml(&adas, of("adas_profile")),
+        },
+        LayerStyle {
+            table: "connectors",
+            geometry_column: crate::sqlite::GEOMETRY_COLUMN,
+            name: "trasse connectors",
+            description: "manoeuvres between passes labelled with kind and turn",
+            qml: qml(&(connectors + &connector_labels), of("connectors")),
         },
     ];
     // The attribute tables: aliases only.

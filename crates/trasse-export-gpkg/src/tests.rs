@@ -11,7 +11,8 @@ mod index;
 const CRS: &str = "EPSG:25832";
 
 /// The tables with a geometry column (and an R-tree).
-const LAYERS: [&str; 5] = ["alignment_elements", "tangent_points", "stations", "trajectory", "adas_profile"];
+const LAYERS: [&str; 6] =
+    ["alignment_elements", "tangent_points", "stations", "trajectory", "connectors", "adas_profile"];
 
 fn alignment(name: &str, n0: f64) -> Alignment {
     let mut a = Alignment::from_chain(
@@ -95,6 +96,7 @@ impl Drive {
             curvature: &self.curvature,
             crs: Some(CRS),
             drive: None,
+            layout: None,
         }
     }
 }
@@ -156,7 +158,15 @@ fn dump(path: &std::path::Path) -> Vec<String> {
 
 /// The exporters' view of alignments alone: no trajectory, curvature, CRS or drive metadata.
 fn bare_input<'a>(drive_id: &'a str, alignments: &'a [Alignment]) -> ExportInput<'a> {
-    ExportInput { drive_id, alignments, trajectory: None, curvature: &[], crs: None, drive: None }
+    ExportInput {
+        drive_id,
+        alignments,
+        trajectory: None,
+        curvature: &[],
+        crs: None,
+        drive: None,
+        layout: None,
+    }
 }
 
 #[test]
@@ -194,6 +204,7 @@ fn layers_geometry_types_srs_and_counts_match_the_model() {
         [
             g("adas_profile", "POINT", 4326),
             g("alignment_elements", "LINESTRING", 25832),
+            g("connectors", "POINT", 25832),
             g("stations", "POINT", 25832),
             g("tangent_points", "POINT", 25832),
             g("trajectory", "POINT", 25832),
@@ -374,7 +385,7 @@ fn upsert_replaces_one_drive_and_keeps_the_others() {
         assert_rtree_sound(&c, t, "", true);
     }
     assert_eq!(d2_rows(&path), before, "d2 untouched");
-    assert_eq!(count(&c, "SELECT count(*) FROM layer_styles"), 9, "styles not duplicated");
+    assert_eq!(count(&c, "SELECT count(*) FROM layer_styles"), 11, "styles not duplicated");
     // Another writer's plain insert goes through the re-created trigger into the index.
     blob::register_functions(&c).unwrap();
     let point = blob::encode(&crate::model::Geometry::Point(1.0, 2.0), 25832);
@@ -493,9 +504,11 @@ fn styles_are_well_formed_qml_for_each_layer() {
             "stations",
             "trajectory",
             "adas_profile",
+            "connectors",
             "vertical_elements",
             "curvature",
             "drives",
+            "passes",
             "gdf_attributes"
         ]
     );
@@ -699,4 +712,71 @@ fn an_older_file_gets_the_new_layers_and_columns_on_upsert() {
     assert_rtree_sound(&c, "stations", "new ", true);
     assert_eq!(count(&c, "SELECT count(*) FROM alignment_elements WHERE sigma_length IS NULL"), 10);
     assert_eq!(data_columns(&c, "alignment_elements").len(), 29);
+}
+
+#[test]
+fn passes_and_connectors_of_a_drive_of_two_roads() {
+    use trasse_core::passes::{Connector, ConnectorKind, DriveLayout, Pass};
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("d2.gpkg");
+    let mut d = Drive::new("d2", 5_400_000.0);
+    d.alignments[0].name = "d2-r1".into();
+    let mut second = alignment("d2-r2", 5_401_000.0);
+    second.profile = None;
+    d.alignments.push(second);
+    let pass = |road, epochs, forward, lane_offset_m| Pass {
+        road,
+        epochs,
+        forward,
+        lane_offset_m,
+        lane_offset_sigma_m: if road == 0 { 0.01 } else { f64::NAN },
+        station_m: (0.0, 500.0),
+        time_s: (1000.0, 1020.0),
+    };
+    let layout = DriveLayout {
+        passes: vec![
+            pass(0, (0, 400), true, -1.75),
+            pass(0, (450, 850), false, 1.75),
+            pass(1, (900, 1001), true, 0.0),
+        ],
+        connectors: vec![Connector {
+            kind: ConnectorKind::UTurn,
+            epochs: (400, 450),
+            easting_m: 510_100.0,
+            northing_m: 5_400_300.0,
+            time_s: (1024.0, 1027.0),
+            length_m: 60.0,
+            turn_deg: 179.0,
+            between: (Some(0), Some(1)),
+        }],
+    };
+    let input = ExportInput { layout: Some(&layout), ..d.input() };
+    write_gpkg(&input, &path).unwrap();
+    let c = Connection::open(&path).unwrap();
+    assert_eq!(rows_of(&c, "passes", "d2"), 3);
+    let row: (String, String, f64, Option<f64>, i64, i64) = c
+        .query_row(
+            "SELECT alignment, direction, lane_offset, lane_offset_sigma, epoch_start, epoch_end FROM passes WHERE pass = 2",
+            [],
+            |r| Ok((r.get(0)?, r.get(1)?, r.get(2)?, r.get(3)?, r.get(4)?, r.get(5)?)),
+        )
+        .unwrap();
+    assert_eq!(row, ("d2-r1".into(), "reverse".into(), 1.75, Some(0.01), 451, 850));
+    let sigma: Option<f64> =
+        c.query_row("SELECT lane_offset_sigma FROM passes WHERE pass = 3", [], |r| r.get(0)).unwrap();
+    assert_eq!(sigma, None, "a road driven once has no lane-offset σ");
+    let (kind, before, after): (String, i64, i64) = c
+        .query_row("SELECT kind, pass_before, pass_after FROM connectors", [], |r| {
+            Ok((r.get(0)?, r.get(1)?, r.get(2)?))
+        })
+        .unwrap();
+    assert_eq!((kind.as_str(), before, after), ("u_turn", 1, 2));
+    assert_eq!(count(&c, "SELECT count(DISTINCT alignment) FROM alignment_elements"), 2);
+    // A drive written without a layout is one pass over its alignment.
+    let one = Drive::new("d1", 5_400_000.0);
+    write_gpkg(&one.input(), &path).unwrap();
+    let c = Connection::open(&path).unwrap();
+    assert_eq!(rows_of(&c, "passes", "d1"), 1);
+    assert_eq!(rows_of(&c, "connectors", "d1"), 0);
+    assert_eq!(rows_of(&c, "passes", "d2"), 3, "the other drive's passes stay");
 }

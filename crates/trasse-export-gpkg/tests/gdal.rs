@@ -38,6 +38,7 @@ fn input(a: &[Alignment]) -> ExportInput<'_> {
         curvature: &[],
         crs: Some("EPSG:25832"),
         drive: None,
+        layout: None,
     }
 }
 

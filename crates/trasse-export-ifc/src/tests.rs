@@ -154,6 +154,7 @@ fn exporter_writes_atomically_and_names_itself() {
         curvature: &[],
         crs: None,
         drive: None,
+        layout: None,
     };
     IfcExporter.export(&input, &path).unwrap();
     let back = read_file(&path).unwrap();
@@ -190,6 +191,7 @@ fn projected_crs_names_the_vertical_datum_of_the_heights() {
         curvature: &[],
         crs: None,
         drive: None,
+        layout: None,
     };
     let dir = tempfile::tempdir().unwrap();
     IfcExporter.export(&input, &dir.path().join("d.ifc")).unwrap();
@@ -210,6 +212,7 @@ fn header_names_the_drive_file_not_the_staged_path() {
             curvature: &[],
             crs: None,
             drive: None,
+            layout: None,
         };
         IfcExporter.export(&input, &staged).unwrap();
         let text = std::fs::read_to_string(&staged).unwrap();
@@ -469,6 +472,7 @@ fn unparseable_crs_is_refused_before_writing() {
         curvature: &[],
         crs: Some("EPSG:0"),
         drive: None,
+        layout: None,
     };
     let e = IfcExporter.check(&input, &path).unwrap_err().to_string();
     assert!(e.starts_with("CRS EPSG:"), "{e}");

@@ -90,6 +90,22 @@ use trasse_core::Result;
 #[derive(Debug, Clone, Copy, Default)]
 pub struct LandXmlExporter;
 
+/// `Alignment@desc` of road `r` of a drive split into passes: what its reference line
+/// is and how many passes in which directions made it (empty for one road driven once).
+fn road_description(input: &ExportInput<'_>, r: usize) -> String {
+    let Some(layout) = input.layout else { return String::new() };
+    if layout.passes.len() <= 1 {
+        return String::new();
+    }
+    let passes: Vec<_> = layout.passes.iter().filter(|p| p.road == r).collect();
+    let forward = passes.iter().filter(|p| p.forward).count();
+    format!(
+        "reference line: the centre of the driven lanes of {} pass(es) ({forward} in the station direction, {} against it)",
+        passes.len(),
+        passes.len() - forward
+    )
+}
+
 impl Exporter for LandXmlExporter {
     fn name(&self) -> &'static str {
         "landxml"
@@ -106,6 +122,7 @@ impl Exporter for LandXmlExporter {
             collection_name: Some(input.drive_id.to_owned()),
             unix_time_s: None,
             height_datum: input.height_datum(),
+            descriptions: (0..input.alignments.len()).map(|r| road_description(input, r)).collect(),
         };
         write_file(path, input.alignments, &options)
     }

@@ -29,6 +29,8 @@ pub struct WriteOptions {
     pub unix_time_s: Option<i64>,
     /// What the profile's elevations are above (`CoordinateSystem@verticalDatum`).
     pub height_datum: trasse_core::HeightDatum,
+    /// `Alignment@desc` of each alignment, by index (none where missing or empty).
+    pub descriptions: Vec<String>,
 }
 
 /// `CoordinateSystem@verticalDatum` for a datum (the XSD leaves the text free).
@@ -109,8 +111,9 @@ pub fn to_string(alignments: &[Alignment], options: &WriteOptions) -> Result<Str
                 el = el.with_attribute(("name", n.as_str()));
             }
             el.write_inner_content(|w| {
-                for (a, name) in alignments.iter().zip(unique_names(alignments)) {
-                    write_alignment(w, a, &name)?;
+                for (i, (a, name)) in alignments.iter().zip(unique_names(alignments)).enumerate() {
+                    let desc = options.descriptions.get(i).map(String::as_str).filter(|d| !d.is_empty());
+                    write_alignment(w, a, &name, desc)?;
                 }
                 Ok(())
             })?;
@@ -166,26 +169,37 @@ fn write_point<W: io::Write>(w: &mut Writer<W>, name: &str, e: f64, n: f64) -> i
     Ok(())
 }
 
-fn write_alignment<W: io::Write>(w: &mut Writer<W>, a: &Alignment, name: &str) -> io::Result<()> {
+fn write_alignment<W: io::Write>(
+    w: &mut Writer<W>,
+    a: &Alignment,
+    name: &str,
+    desc: Option<&str>,
+) -> io::Result<()> {
     let (length, sta) = (num(a.length_m()), num(a.sta_start_m));
-    w.create_element("Alignment")
-        .with_attributes([("name", name), ("length", length.as_str()), ("staStart", sta.as_str())])
-        .write_inner_content(|w| {
-            w.create_element("CoordGeom").write_inner_content(|w| {
-                let mut station = a.sta_start_m;
-                for e in &a.elements {
-                    for part in split_at_inflection(e) {
-                        write_element(w, &part, station)?;
-                        station += part.length_m;
-                    }
+    let mut el = w.create_element("Alignment").with_attributes([
+        ("name", name),
+        ("length", length.as_str()),
+        ("staStart", sta.as_str()),
+    ]);
+    if let Some(d) = desc {
+        el = el.with_attribute(("desc", d));
+    }
+    el.write_inner_content(|w| {
+        w.create_element("CoordGeom").write_inner_content(|w| {
+            let mut station = a.sta_start_m;
+            for e in &a.elements {
+                for part in split_at_inflection(e) {
+                    write_element(w, &part, station)?;
+                    station += part.length_m;
                 }
-                Ok(())
-            })?;
-            if let Some(p) = &a.profile {
-                write_profile(w, p, name)?;
             }
             Ok(())
         })?;
+        if let Some(p) = &a.profile {
+            write_profile(w, p, name)?;
+        }
+        Ok(())
+    })?;
     Ok(())
 }
 

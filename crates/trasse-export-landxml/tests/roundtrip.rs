@@ -124,6 +124,7 @@ fn exporter_writes_valid_landxml_with_crs_profile_and_quality() {
         curvature: &[],
         crs: Some("EPSG:25832"),
         drive: None,
+        layout: None,
     };
     exporter.export(&input, &path).unwrap();
     let text = std::fs::read_to_string(&path).unwrap();

@@ -35,6 +35,7 @@ impl SampleDrive {
             curvature: &self.curvature,
             crs: Some("EPSG:25832"),
             drive: Some(&self.meta),
+            layout: None,
         }
     }
 }

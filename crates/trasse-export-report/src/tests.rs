@@ -83,7 +83,15 @@ fn rows(page: &str, row_class: &str) -> Vec<Vec<String>> {
 
 /// The exporters' view of alignments alone: no trajectory, curvature, CRS or drive metadata.
 fn bare_input<'a>(drive_id: &'a str, alignments: &'a [Alignment]) -> ExportInput<'a> {
-    ExportInput { drive_id, alignments, trajectory: None, curvature: &[], crs: None, drive: None }
+    ExportInput {
+        drive_id,
+        alignments,
+        trajectory: None,
+        curvature: &[],
+        crs: None,
+        drive: None,
+        layout: None,
+    }
 }
 
 #[test]

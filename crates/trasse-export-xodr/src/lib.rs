@@ -122,6 +122,7 @@ mod tests {
             curvature: &[],
             crs: Some("EPSG:25832"),
             drive: None,
+            layout: None,
         };
         let tmp = tempfile::tempdir().unwrap();
         let dir = tmp.path();

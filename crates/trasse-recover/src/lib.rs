@@ -69,6 +69,7 @@ mod chain;
 mod curvature;
 mod debug;
 mod design;
+mod drive;
 mod fit;
 mod profile;
 mod recover;
@@ -77,6 +78,8 @@ mod segment;
 mod select;
 mod simplify;
 mod spline;
+
+pub use drive::{recover_drive, DriveRecovery, PassesMode};
 
 use trasse_core::registry::CurvatureSample;
 use trasse_core::{Alignment, Error, Result, Trajectory};

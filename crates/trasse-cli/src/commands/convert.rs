@@ -55,6 +55,11 @@ pub struct SettingsArgs {
     /// default) or ellipsoidal (WGS 84)
     #[arg(long, value_name = "DATUM", value_parser = ["orthometric", "ellipsoidal"])]
     pub heights: Option<String>,
+    /// Passes over the same road: `merged` (one alignment per road from all its passes,
+    /// on the centre of the driven lanes), `separate` (one alignment per pass) or
+    /// `whole` (the drive is one pass over one road: no splitting at manoeuvres)
+    #[arg(long, value_name = "MODE", default_value = "merged")]
+    pub passes: String,
 }
 
 impl SettingsArgs {
@@ -96,6 +101,7 @@ impl SettingsArgs {
             lenient: self.lenient,
             design_speed_kmh: self.design_speed,
             heights: self.heights.as_deref().and_then(trasse_core::HeightDatum::parse),
+            passes: super::passes_mode(&self.passes)?,
         })
     }
 }
@@ -118,16 +124,23 @@ pub fn progress_bar(len: u64, quiet: bool) -> ProgressBar {
 
 /// The JSON summary of one converted drive (also one entry of the batch summary).
 pub fn drive_summary(p: &Processed, written: &[Written], total_s: f64) -> serde_json::Value {
-    let a = &p.alignment;
-    let count = |k: trasse_core::ElementKind| a.elements.iter().filter(|e| e.kind == k).count();
+    let elements = || p.alignments.iter().flat_map(|a| &a.elements);
+    let count = |k: trasse_core::ElementKind| elements().filter(|e| e.kind == k).count();
     serde_json::json!({
         "drive_id": p.drive_id,
         "input_sha256": p.input_sha256,
-        "elements": a.elements.len(),
+        "roads": p.alignments.iter().map(|a| serde_json::json!({
+            "name": a.name,
+            "elements": a.elements.len(),
+            "length_m": a.length_m(),
+        })).collect::<Vec<_>>(),
+        "passes": p.layout.passes,
+        "connectors": p.layout.connectors,
+        "elements": elements().count(),
         "lines": count(trasse_core::ElementKind::Line),
         "arcs": count(trasse_core::ElementKind::Arc),
         "clothoids": count(trasse_core::ElementKind::Clothoid),
-        "length_m": a.length_m(),
+        "length_m": p.alignments.iter().map(trasse_core::Alignment::length_m).sum::<f64>(),
         "residual_rms_m": p.residual_rms_m,
         "crs": p.trajectory.crs,
         "trajectory_epochs": p.trajectory.epochs.len(),
@@ -178,12 +191,12 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
     if args.json {
         println!("{}", serde_json::to_string_pretty(&drive_summary(&p, &written, total_s))?);
     } else if !args.quiet {
-        let a = &p.alignment;
         println!(
-            "drive {}: {} elements, {:.1} m, residual RMS {:.3} m ({} trajectory, {} epochs) in {:.2} s",
+            "drive {}: {}{} elements, {:.1} m, residual RMS {:.3} m ({} trajectory, {} epochs) in {:.2} s",
             p.drive_id,
-            a.elements.len(),
-            a.length_m(),
+            super::layout_phrase(&p.layout, p.alignments.len()),
+            p.alignments.iter().map(|a| a.elements.len()).sum::<usize>(),
+            p.alignments.iter().map(trasse_core::Alignment::length_m).sum::<f64>(),
             p.residual_rms_m,
             p.meta.settings.get("trajectory_source").map_or("?", String::as_str),
             p.trajectory.epochs.len(),

@@ -1,12 +1,14 @@
 //! `trasse recover TRAJ.csv --crs EPSG:XXXX --out DIR`: the geometry recovery stage
 //! alone, from any trajectory CSV (georeferenced drive, GNSS track) to the alignment
-//! model (`<stem>.alignment.json`), LandXML (`<stem>.xml`) and the other `--format`s.
+//! model (`<alignment>.alignment.json`: `<stem>` for one road, `<stem>-r1`, … for
+//! more), the passes and connectors (`<stem>.passes.json`), LandXML (`<stem>.xml`) and
+//! the other `--format`s.
 
 use super::BadInput;
 use anyhow::Context;
 use std::path::{Path, PathBuf};
 use trasse_core::registry::ExportInput;
-use trasse_recover::{recover, HeadingBias, RecoverOptions, Smoothing};
+use trasse_recover::{recover_drive, HeadingBias, RecoverOptions, Smoothing};
 
 /// Arguments of `trasse recover`.
 #[derive(clap::Args)]
@@ -36,6 +38,11 @@ pub struct Args {
     /// (500 m to 10 000 km)
     #[arg(long, default_value_t = 25_000.0)]
     pub max_curve_radius: f64,
+    /// Passes over the same road: `merged` (one alignment per road from all its passes,
+    /// on the centre of the driven lanes), `separate` (one alignment per pass) or
+    /// `whole` (the series is one pass over one road: no splitting at manoeuvres)
+    #[arg(long, value_name = "MODE", default_value = "merged")]
+    pub passes: String,
 }
 
 /// Parses `--smoothing`.
@@ -65,6 +72,7 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
         "off" => HeadingBias::Off,
         other => return Err(BadInput(format!("--heading-bias {other}: expected auto, on or off")).into()),
     };
+    let passes = super::passes_mode(&args.passes)?;
     let registry = crate::registry::build();
     let mut formats = vec!["landxml".to_string()];
     for f in &args.format {
@@ -90,26 +98,34 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
         max_curve_radius_m: args.max_curve_radius,
         ..RecoverOptions::default()
     };
-    let rec = recover(&traj, &options)
+    let rec = recover_drive(&traj, &options, passes)
         .with_context(|| format!("recovering the alignment of {}", args.trajectory.display()))?;
     std::fs::create_dir_all(&args.out).map_err(|e| trasse_core::Error::io(&args.out, e))?;
     // All outputs or none, as in `convert`: staged beside their targets, renamed together.
     let mut staged = trasse_core::atomic::StagedFiles::new();
-    let json_path = args.out.join(format!("{stem}.alignment.json"));
-    let json_temp = staged.stage(&json_path)?;
-    std::fs::write(&json_temp, rec.alignment.to_json().as_bytes())
-        .map_err(|e| trasse_core::Error::io(&json_path, e))?;
-    let crs = rec.alignment.crs.clone().or_else(|| traj.crs.clone());
-    let alignments = [rec.alignment];
+    let mut written = vec![];
+    for r in &rec.roads {
+        let path = args.out.join(format!("{}.alignment.json", r.alignment.name));
+        std::fs::write(staged.stage(&path)?, r.alignment.to_json().as_bytes())
+            .map_err(|e| trasse_core::Error::io(&path, e))?;
+        written.push(path);
+    }
+    let layout_path = args.out.join(format!("{stem}.passes.json"));
+    let layout_json = serde_json::to_string_pretty(&rec.layout).expect("the layout serialises");
+    std::fs::write(staged.stage(&layout_path)?, layout_json.as_bytes())
+        .map_err(|e| trasse_core::Error::io(&layout_path, e))?;
+    written.push(layout_path);
+    let alignments = rec.alignments();
+    let crs = alignments[0].crs.clone().or_else(|| traj.crs.clone());
     let input = ExportInput {
         drive_id: &stem,
         alignments: &alignments,
         trajectory: Some(&traj),
-        curvature: &rec.curvature,
+        curvature: &rec.roads[0].curvature,
         crs: crs.as_deref(),
         drive: None,
+        layout: Some(&rec.layout),
     };
-    let mut written = vec![json_path];
     let targets: Vec<_> = formats
         .iter()
         .map(|f| {
@@ -126,18 +142,25 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
         written.push(path);
     }
     staged.commit()?;
-    let a = &alignments[0];
-    eprintln!(
-        "{}: {} elements over {:.1} m, residual RMS {:.3} m{}{}",
-        args.trajectory.display(),
-        a.elements.len(),
-        a.length_m(),
-        rec.residual_rms_m,
-        rec.noise.map(|n| format!(", noise {n}")).unwrap_or_default(),
-        rec.heading_bias_per_m
-            .map(|(b, s)| format!(", heading bias {b:.3e} ± {s:.1e} 1/m"))
-            .unwrap_or_default()
-    );
+    for r in &rec.roads {
+        let a = &r.alignment;
+        eprintln!(
+            "{}: {}{} elements over {:.1} m, residual RMS {:.3} m{}{}",
+            args.trajectory.display(),
+            if rec.roads.len() > 1 { format!("{}: ", a.name) } else { String::new() },
+            a.elements.len(),
+            a.length_m(),
+            r.residual_rms_m,
+            r.noise.map(|n| format!(", noise {n}")).unwrap_or_default(),
+            r.heading_bias_per_m
+                .map(|(b, s)| format!(", heading bias {b:.3e} ± {s:.1e} 1/m"))
+                .unwrap_or_default()
+        );
+    }
+    let phrase = super::layout_phrase(&rec.layout, rec.roads.len());
+    if !phrase.is_empty() {
+        eprintln!("{}: {}", args.trajectory.display(), phrase.trim_end_matches([',', ' ']));
+    }
     if input.crs.is_none() {
         eprintln!(
             "warning: no --crs: the outputs name no coordinate system (LandXML without \

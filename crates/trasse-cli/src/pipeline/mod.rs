@@ -15,12 +15,13 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 use trasse_core::atomic::StagedFiles;
+use trasse_core::passes::DriveLayout;
 use trasse_core::registry::{
     CurvatureSample, DriveMetadata, ExportInput, ImportOptions, Registry, SourceFile,
 };
 use trasse_core::{Alignment, Trajectory, TrajectorySource};
 use trasse_georef::pipeline::{georeference, GeorefOptions};
-use trasse_recover::{recover, RecoverOptions};
+use trasse_recover::{recover_drive, PassesMode, RecoverOptions};
 
 /// The exporters `convert` runs when `--format` is not given.
 pub const DEFAULT_FORMATS: [&str; 5] = ["landxml", "gpkg", "gdf", "adas", "report"];
@@ -41,6 +42,8 @@ pub struct Settings {
     /// Height datum of the outputs; `None`: orthometric, by the geoid separation of the
     /// drive's GNSS where it gives one, else by the EGM96 geoid.
     pub heights: Option<trasse_core::HeightDatum>,
+    /// How passes over the same road become alignments (`--passes`).
+    pub passes: PassesMode,
 }
 
 impl Settings {
@@ -59,7 +62,17 @@ impl Settings {
         // Always present: drives a batch wrote before heights had a datum (ellipsoidal)
         // are redone rather than skipped into a database of mixed datums.
         m.insert("heights".into(), self.heights.map_or("auto".into(), |h| h.as_str().to_string()));
+        m.insert("passes".into(), passes_name(self.passes).into());
         m
+    }
+}
+
+/// The `--passes` name of a mode.
+pub fn passes_name(mode: PassesMode) -> &'static str {
+    match mode {
+        PassesMode::Merged => "merged",
+        PassesMode::Separate => "separate",
+        PassesMode::Whole => "whole",
     }
 }
 
@@ -133,17 +146,19 @@ pub struct Timings {
 pub struct Processed {
     /// Drive id (manifest `id`, else the directory name).
     pub drive_id: String,
-    /// The recovered alignment.
-    pub alignment: Alignment,
+    /// The recovered alignments, one per road ([`trasse_recover::DriveRecovery::roads`]).
+    pub alignments: Vec<Alignment>,
+    /// The drive's passes over the roads and the connectors between them.
+    pub layout: DriveLayout,
     /// The georeferenced trajectory.
     pub trajectory: Trajectory,
-    /// Observed and fitted curvature.
+    /// Observed and fitted curvature of the first road.
     pub curvature: Vec<CurvatureSample>,
     /// Provenance, sensor summary, accuracy, notes.
     pub meta: DriveMetadata,
     /// Digest of inputs and settings ([`inputs::input_digest`]).
     pub input_sha256: String,
-    /// RMS of the orthogonal position residuals of the recovery, m.
+    /// RMS of the orthogonal position residuals of the recovery, m (over all roads).
     pub residual_rms_m: f64,
     /// What the user should know about the result ([`summary::warnings`]); also among
     /// the metadata's notes.
@@ -157,11 +172,12 @@ impl Processed {
     pub fn input(&self) -> ExportInput<'_> {
         ExportInput {
             drive_id: &self.drive_id,
-            alignments: std::slice::from_ref(&self.alignment),
+            alignments: &self.alignments,
             trajectory: Some(&self.trajectory),
             curvature: &self.curvature,
             crs: self.trajectory.crs.as_deref(),
             drive: Some(&self.meta),
+            layout: Some(&self.layout),
         }
     }
 }
@@ -298,7 +314,7 @@ fn process_imported_drive(
         ..RecoverOptions::default()
     };
     let ((rec, recover_s), accuracy) = rayon::join(
-        || timed(|| recover(&geo.trajectory, &ropts)),
+        || timed(|| recover_drive(&geo.trajectory, &ropts, settings.passes)),
         || summary::accuracy_vs_reference(&geo.trajectory, streams, summary::reference_name(dir)),
     );
     timings.recover_s = recover_s;
@@ -323,12 +339,13 @@ fn process_imported_drive(
     };
     Ok(Processed {
         drive_id,
-        alignment: rec.alignment,
+        alignments: rec.alignments(),
+        layout: rec.layout.clone(),
         trajectory: geo.trajectory,
-        curvature: rec.curvature,
+        curvature: rec.roads.first().map(|r| r.curvature.clone()).unwrap_or_default(),
         meta,
         input_sha256: digest,
-        residual_rms_m: rec.residual_rms_m,
+        residual_rms_m: rec.residual_rms_m(),
         warnings,
         timings,
     })

@@ -27,10 +27,13 @@
 //! post-processed INS). Heights are the profile's plus an error of the horizontal
 //! model, independently drawn. Real designs (LandXML read elsewhere) become cases
 //! through [`design_case`]. [`score`] compares a recovered alignment with the truth.
+//! [`drives`] has drives over several passes and roads (U-turns, junction turns,
+//! roundabouts), with the truth of which pass drives which road in which lane.
 //!
 //! Each family draws from its own ChaCha8 stream (seeded by the seed, stream id from
 //! the family name), so adding a family never changes another's cases.
 
+pub mod drives;
 mod noise;
 mod score;
 pub mod table;
@@ -125,6 +128,33 @@ impl Case {
             ));
         }
         out
+    }
+
+    /// The series as a trajectory (source `external`; the receiver σ per axis where the
+    /// family has one, else no σ's).
+    pub fn trajectory(&self) -> trasse_core::Trajectory {
+        let epochs = (0..self.len())
+            .map(|k| {
+                let sigma = self.sigma_m.as_ref().map_or(f64::NAN, |s| s[k]);
+                trasse_core::TrajectoryEpoch {
+                    time_s: self.time_s[k],
+                    easting_m: self.easting_m[k],
+                    northing_m: self.northing_m[k],
+                    height_m: self.height_m[k],
+                    heading_rad: f64::NAN,
+                    speed_mps: f64::NAN,
+                    sigma_e_m: sigma,
+                    sigma_n_m: sigma,
+                    source: trasse_core::TrajectorySource::External,
+                }
+            })
+            .collect();
+        trasse_core::Trajectory {
+            crs: self.truth.crs.clone(),
+            gps_week: None,
+            height_datum: Default::default(),
+            epochs,
+        }
     }
 }
 

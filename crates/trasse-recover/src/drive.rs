@@ -1,0 +1,269 @@
+//! A whole drive: split into passes at its manoeuvres, passes over the same road
+//! matched, one alignment per road from all its passes ([`recover_drive`]).
+//!
+//! The stages, in the order the data go through them:
+//! 1. `split`: passes and manoeuvres (U-turns, junction turns, roundabouts, stops,
+//!    gaps) from the positions alone;
+//! 2. `roads`: passes over the same road matched (either direction, any lane) and,
+//!    with [`PassesMode::Merged`], merged into one series on the centre of the driven
+//!    lanes after a first fit of the road's longest pass;
+//! 3. [`recover`] of each road's series (in parallel), then every pass projected onto
+//!    its road's alignment for its lane offset, direction and stations.
+//!
+//! A drive without a manoeuvre is one pass over one road: [`recover_drive`] then gives
+//! exactly what [`recover`] gives for the whole trajectory.
+
+mod roads;
+mod split;
+
+use crate::{recover, RecoverOptions, Recovery};
+use rayon::prelude::*;
+use trasse_core::passes::{Connector, DriveLayout, Pass};
+use trasse_core::{Error, Result, Trajectory};
+
+/// How passes over the same road become alignments.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum PassesMode {
+    /// One alignment per road from all passes over it (a lateral offset per pass).
+    #[default]
+    Merged,
+    /// One alignment per pass.
+    Separate,
+    /// The whole trajectory is one pass over one road, manoeuvres or not (a road whose
+    /// own curves are tighter than a junction turn: hairpins, a roundabout's ring).
+    Whole,
+}
+
+impl PassesMode {
+    /// Parses `merged`, `separate` or `whole`.
+    pub fn parse(text: &str) -> Option<PassesMode> {
+        match text {
+            "merged" => Some(PassesMode::Merged),
+            "separate" => Some(PassesMode::Separate),
+            "whole" => Some(PassesMode::Whole),
+            _ => None,
+        }
+    }
+}
+
+/// What [`recover_drive`] found: one recovery per road and the drive's layout (which
+/// pass belongs to which road, in which lane; the connectors between the passes).
+#[derive(Debug, Clone)]
+pub struct DriveRecovery {
+    /// One recovery per road, in the time order of the roads' first passes. A drive
+    /// of one road names its alignment [`RecoverOptions::name`]; more roads are
+    /// `<name>-r1`, `<name>-r2`, …
+    pub roads: Vec<Recovery>,
+    /// The passes (road indices into [`roads`](Self::roads)) and connectors.
+    pub layout: DriveLayout,
+}
+
+impl DriveRecovery {
+    /// RMS of the orthogonal position residuals over all roads, m (each road's RMS
+    /// weighted by the points it used).
+    pub fn residual_rms_m(&self) -> f64 {
+        let (sum, n) = self.roads.iter().fold((0.0, 0usize), |(s, n), r| {
+            (s + r.residual_rms_m.powi(2) * r.points_used as f64, n + r.points_used)
+        });
+        if n == 0 {
+            f64::NAN
+        } else {
+            (sum / n as f64).sqrt()
+        }
+    }
+
+    /// The roads' alignments, in road order.
+    pub fn alignments(&self) -> Vec<trasse_core::Alignment> {
+        self.roads.iter().map(|r| r.alignment.clone()).collect()
+    }
+}
+
+/// Recovers every road of a drive from its passes.
+pub fn recover_drive(
+    trajectory: &Trajectory,
+    options: &RecoverOptions,
+    mode: PassesMode,
+) -> Result<DriveRecovery> {
+    options.validate()?;
+    let found = match mode {
+        PassesMode::Whole => split::Split { passes: vec![(0, trajectory.epochs.len())], manoeuvres: vec![] },
+        _ => split::split(trajectory),
+    };
+    let ep = &trajectory.epochs;
+    let times = |(a, b): (usize, usize)| {
+        let t = |i: usize| ep.get(i).map_or(f64::NAN, |x| x.time_s);
+        (t(a), if b > a { t(b - 1) } else { t(a) })
+    };
+    if found.manoeuvres.is_empty() && found.passes.len() == 1 {
+        let rec = recover(trajectory, options)?;
+        let a = &rec.alignment;
+        let pass = Pass {
+            road: 0,
+            epochs: (0, ep.len()),
+            forward: true,
+            lane_offset_m: 0.0,
+            lane_offset_sigma_m: f64::NAN,
+            station_m: (a.sta_start_m, a.sta_end_m()),
+            time_s: times((0, ep.len())),
+        };
+        return Ok(DriveRecovery {
+            roads: vec![rec],
+            layout: DriveLayout { passes: vec![pass], connectors: vec![] },
+        });
+    }
+    let groups: Vec<Vec<(usize, bool)>> = match mode {
+        PassesMode::Merged => roads::match_passes(trajectory, &found.passes),
+        PassesMode::Separate | PassesMode::Whole => {
+            (0..found.passes.len()).map(|p| vec![(p, true)]).collect()
+        }
+    };
+    let name = |r: usize| {
+        if groups.len() == 1 {
+            options.name.clone()
+        } else {
+            format!("{}-r{}", options.name, r + 1)
+        }
+    };
+    let recovered: Vec<Result<RoadResult>> = groups
+        .par_iter()
+        .enumerate()
+        .map(|(r, members)| {
+            let opts = RecoverOptions { name: name(r), ..options.clone() };
+            road(trajectory, &found.passes, members, r, &opts).map_err(|e| {
+                let list: Vec<String> = members
+                    .iter()
+                    .map(|&(p, _)| {
+                        format!("{} (epochs {}–{})", p + 1, found.passes[p].0 + 1, found.passes[p].1)
+                    })
+                    .collect();
+                Error::invalid(format!("road {} from pass(es) {}", r + 1, list.join(", ")), e.to_string())
+            })
+        })
+        .collect();
+    let mut roads_out = Vec::with_capacity(recovered.len());
+    let mut passes: Vec<Option<Pass>> = vec![None; found.passes.len()];
+    for res in recovered {
+        let (rec, ps) = res?;
+        roads_out.push(rec);
+        for (p, mut pass) in ps {
+            pass.time_s = times(pass.epochs);
+            passes[p] = Some(pass);
+        }
+    }
+    let passes: Vec<Pass> = passes.into_iter().map(|p| p.expect("every pass is in one road")).collect();
+    let connectors = found
+        .manoeuvres
+        .iter()
+        .map(|m| {
+            let (a, b) = m.epochs;
+            // A plain gap has no epochs: its place is the middle of the jump.
+            let (lo, hi) = (a.saturating_sub(1).min(ep.len() - 1), b.min(ep.len() - 1));
+            let mid = if b > a { &ep[(a + b) / 2] } else { &ep[lo] };
+            let (easting_m, northing_m) = if b > a {
+                (mid.easting_m, mid.northing_m)
+            } else {
+                ((ep[lo].easting_m + ep[hi].easting_m) / 2.0, (ep[lo].northing_m + ep[hi].northing_m) / 2.0)
+            };
+            let before = passes.iter().rposition(|p| p.epochs.1 <= a);
+            let after = passes.iter().position(|p| p.epochs.0 >= b);
+            Connector {
+                kind: m.kind,
+                epochs: m.epochs,
+                easting_m,
+                northing_m,
+                time_s: times(m.epochs),
+                length_m: m.length_m,
+                turn_deg: m.turn_deg,
+                between: (before, after),
+            }
+        })
+        .collect();
+    Ok(DriveRecovery { roads: roads_out, layout: DriveLayout { passes, connectors } })
+}
+
+/// One road's recovery and its passes (index in the drive, place on the road).
+type RoadResult = (Recovery, Vec<(usize, Pass)>);
+
+/// The epochs `range` of `trajectory` as a trajectory of their own.
+fn part(t: &Trajectory, (a, b): (usize, usize)) -> Trajectory {
+    Trajectory {
+        crs: t.crs.clone(),
+        gps_week: t.gps_week,
+        height_datum: t.height_datum,
+        epochs: t.epochs[a..b].to_vec(),
+    }
+}
+
+/// One road from its passes (`members`: pass index and direction relative to the
+/// first, its longest pass): its recovery and each pass's place on it.
+fn road(
+    trajectory: &Trajectory,
+    ranges: &[(usize, usize)],
+    members: &[(usize, bool)],
+    road_index: usize,
+    options: &RecoverOptions,
+) -> Result<RoadResult> {
+    let first = part(trajectory, ranges[members[0].0]);
+    let rec = if members.len() == 1 {
+        recover(&first, options)?
+    } else {
+        // Alternation of the joint fit: offsets given the first pass's chain, then
+        // the chain given the offsets.
+        let start = recover(&first, options)?;
+        let projected: Vec<roads::Projected> =
+            members.iter().map(|&(p, _)| roads::project(trajectory, ranges[p], &start.alignment)).collect();
+        let offsets: Vec<f64> = projected.iter().map(|p| p.offset_m).collect();
+        let centre = roads::lane_centre(&offsets);
+        log::debug!(
+            target: "trasse_recover::decisions",
+            "road {}: passes {:?} on the first's chain: offsets {:?} m, spread {:?} m, centre {centre:.3} m",
+            road_index + 1,
+            members,
+            offsets,
+            projected.iter().map(|p| p.spread_m).collect::<Vec<_>>()
+        );
+        // Passes without σ's get their scatter about the first chain as σ: the merged
+        // series is smoother than any pass, and cross-validation would take its
+        // averaged noise for shape.
+        let merged =
+            roads::merge(&projected, &start.alignment, centre, spacing_m(&first), trajectory.crs.clone());
+        let merged = Trajectory { height_datum: trajectory.height_datum, ..merged };
+        recover(&merged, options)?
+    };
+    let passes = members
+        .iter()
+        .map(|&(p, _)| {
+            let on = roads::project(trajectory, ranges[p], &rec.alignment);
+            let stations =
+                (on.points.first().map_or(f64::NAN, |x| x.0), on.points.last().map_or(f64::NAN, |x| x.0));
+            let single = members.len() == 1;
+            let pass = Pass {
+                road: road_index,
+                epochs: ranges[p],
+                forward: on.forward,
+                lane_offset_m: if single { 0.0 } else { on.offset_m },
+                lane_offset_sigma_m: if single { f64::NAN } else { on.offset_sigma_m },
+                station_m: stations,
+                time_s: (f64::NAN, f64::NAN),
+            };
+            (p, pass)
+        })
+        .collect();
+    Ok((rec, passes))
+}
+
+/// Median distance between consecutive positions, m (at least 0.2 m).
+fn spacing_m(t: &Trajectory) -> f64 {
+    let mut steps: Vec<f64> = t
+        .epochs
+        .windows(2)
+        .map(|w| (w[1].easting_m - w[0].easting_m).hypot(w[1].northing_m - w[0].northing_m))
+        .filter(|s| s.is_finite() && *s > 0.0)
+        .collect();
+    if steps.is_empty() {
+        return 1.0;
+    }
+    let mid = steps.len() / 2;
+    steps.select_nth_unstable_by(mid, |a, b| a.total_cmp(b));
+    steps[mid].max(0.2)
+}

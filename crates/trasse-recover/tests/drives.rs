@@ -1,0 +1,192 @@
+//! Drives that are not one road driven once (`trasse_sim::zoo::drives`): passes found
+//! at the manoeuvres, passes over the same road merged into one alignment with a lane
+//! offset each, the manoeuvres reported as connectors. Each drive is also tried with
+//! a GNSS-like correlated error at 1 Hz and as a position-only series every 10 m
+//! without times, which the splitting was not tuned on.
+
+use trasse_core::alignment::compare::{compare, Projector};
+use trasse_core::passes::ConnectorKind;
+use trasse_core::{Alignment, ElementKind, Pose};
+use trasse_recover::{recover, recover_drive, DriveRecovery, PassesMode, RecoverOptions};
+use trasse_sim::zoo::drives::{self, MultiPassDrive};
+
+fn run(d: &MultiPassDrive, mode: PassesMode) -> DriveRecovery {
+    let options = RecoverOptions { name: d.name.clone(), ..Default::default() };
+    recover_drive(&d.trajectory(), &options, mode).unwrap_or_else(|e| panic!("{}: {e}", d.name))
+}
+
+/// Largest |radius error| of the arcs, %, and whether the element kinds are the
+/// truth's with nothing extra or missing.
+fn radius_error_percent(truth: &Alignment, found: &Alignment) -> (f64, bool) {
+    let c = compare(truth, found);
+    let worst = c.pairs.iter().filter_map(|p| p.radius_diff_percent).map(f64::abs).fold(0.0, f64::max);
+    let same = c.extra.is_empty() && c.missing.is_empty() && c.pairs.iter().all(|p| p.kind_agrees);
+    (worst, same)
+}
+
+fn kinds(rec: &DriveRecovery) -> Vec<ConnectorKind> {
+    rec.layout.connectors.iter().map(|c| c.kind).collect()
+}
+
+#[test]
+fn there_and_back_is_one_road_with_two_lanes() {
+    for seed in 1..=4 {
+        let d = drives::there_and_back(seed);
+        let rec = run(&d, PassesMode::Merged);
+        assert_eq!(rec.roads.len(), 1, "seed {seed}: one road");
+        assert_eq!(kinds(&rec), [ConnectorKind::UTurn], "seed {seed}");
+        let passes = &rec.layout.passes;
+        assert_eq!(passes.len(), 2, "seed {seed}");
+        assert!(passes[0].forward && !passes[1].forward, "seed {seed}: out and back");
+        for (p, t) in passes.iter().zip(&d.passes) {
+            assert!(
+                (p.lane_offset_m - t.lane_offset_m).abs() < 0.2,
+                "seed {seed}: lane offset {:.3} m, truth {:.3} m",
+                p.lane_offset_m,
+                t.lane_offset_m
+            );
+            assert!(p.lane_offset_sigma_m > 0.0 && p.lane_offset_sigma_m < 0.1, "seed {seed}: {p:?}");
+        }
+        // The road, not the U-turn: the truth's nine elements, no more.
+        let merged = &rec.roads[0].alignment;
+        let centre = d.reference_line(0);
+        let (merged_err, same) = radius_error_percent(&centre, merged);
+        assert!(same, "seed {seed}: {:?}", compare(&centre, merged).extra);
+        // Its radii at least as close as a single pass's (the worse of the two, each
+        // against its own lane).
+        let single = run(&d, PassesMode::Separate);
+        assert_eq!(single.roads.len(), 2, "seed {seed}: one road per pass when separate");
+        assert_eq!(single.roads[1].alignment.name, "there-and-back-r2");
+        let lane = |p: usize| drives::offset_alignment(&d.roads[0], d.passes[p].lane_offset_m);
+        let single_err =
+            (0..2).map(|p| radius_error_percent(&lane(p), &single.roads[p].alignment).0).fold(0.0, f64::max);
+        eprintln!("seed {seed}: radius error merged {merged_err:.3} %, single passes ≤ {single_err:.3} %");
+        assert!(
+            merged_err <= single_err + 0.02,
+            "seed {seed}: merged {merged_err:.3} %, single {single_err:.3} %"
+        );
+        assert!(merged_err < 0.3, "seed {seed}: {merged_err:.3} %");
+    }
+}
+
+/// Whether any connector's middle lies on one of the alignments (its foot inside it,
+/// within 5 m of it).
+fn connector_on_alignment(rec: &DriveRecovery) -> Option<String> {
+    for a in &rec.roads {
+        let projector = Projector::new(&a.alignment);
+        for c in &rec.layout.connectors {
+            let f = projector.project(&Pose::new(c.easting_m, c.northing_m, 0.0));
+            let inside =
+                f.station_m > a.alignment.sta_start_m + 1.0 && f.station_m < a.alignment.sta_end_m() - 1.0;
+            if inside && f.offset_m.abs() < 5.0 {
+                return Some(format!("{:?} on {} at {:.1} m", c.kind, a.alignment.name, f.station_m));
+            }
+        }
+    }
+    None
+}
+
+#[test]
+fn three_roads_joined_by_a_junction_turn_and_a_roundabout() {
+    let mut wrong_roads = vec![];
+    for seed in 1..=4 {
+        let d = drives::three_roads(seed);
+        let rec = run(&d, PassesMode::Merged);
+        assert_eq!(rec.roads.len(), 3, "seed {seed}");
+        assert_eq!(kinds(&rec), [ConnectorKind::JunctionTurn, ConnectorKind::Roundabout], "seed {seed}");
+        let turns: Vec<f64> = rec.layout.connectors.iter().map(|c| c.turn_deg).collect();
+        assert!((turns[0] + 90.0).abs() < 10.0 && (turns[1] - 90.0).abs() < 10.0, "seed {seed}: {turns:?}");
+        assert_eq!(rec.layout.connectors[0].between, (Some(0), Some(1)));
+        for (k, r) in rec.roads.iter().enumerate() {
+            assert_eq!(r.alignment.name, format!("three-roads-r{}", k + 1));
+            // One lane driven: the reference line is that lane.
+            let truth = d.reference_line(k);
+            let (err, same) = radius_error_percent(&truth, &r.alignment);
+            assert!(err < 0.6, "seed {seed} road {k}: radius error {err:.3} %");
+            if !(same && err < 0.3) {
+                wrong_roads
+                    .push(format!("seed {seed} road {}: {err:.3} %, elements as designed: {same}", k + 1));
+            }
+        }
+        assert_eq!(connector_on_alignment(&rec), None, "seed {seed}");
+    }
+    // Each road is one pass recovered as any trajectory is: seed 4's second road has
+    // its exit transition as an arc of R 1266 m (recovery's model selection, issue 15).
+    eprintln!("roads not as designed: {wrong_roads:?}");
+    assert!(wrong_roads.len() <= 1, "{wrong_roads:?}");
+}
+
+#[test]
+fn a_loop_driven_twice_has_about_one_over_root_two_the_sigma() {
+    for seed in 1..=4 {
+        let d = drives::loop_twice(seed);
+        let twice = run(&d, PassesMode::Merged);
+        let once = run(&drives::loop_once(seed), PassesMode::Merged);
+        assert_eq!(twice.roads.len(), 1, "seed {seed}");
+        assert_eq!(kinds(&twice), [ConnectorKind::Gap], "seed {seed}");
+        let arc = |r: &DriveRecovery| {
+            let a = &r.roads[0].alignment;
+            let e = a.elements.iter().find(|e| e.kind == ElementKind::Arc).expect("the loop's arc");
+            (e.radius_m().unwrap(), e.quality.as_ref().and_then(|q| q.sigma_radius_m).unwrap())
+        };
+        let ((r2, s2), (r1, s1)) = (arc(&twice), arc(&once));
+        eprintln!(
+            "seed {seed}: arc R {r1:.2} ± {s1:.4} m once, {r2:.2} ± {s2:.4} m twice: ratio {:.2}",
+            s2 / s1
+        );
+        assert!((0.5..0.9).contains(&(s2 / s1)), "seed {seed}: σ ratio {:.2}", s2 / s1);
+        // Both passes in the right lane of a left-hand loop: R 120 + 1.75 m.
+        let lane_r = d.reference_line(0).elements[2].radius_m().unwrap();
+        assert!((r2 - lane_r).abs() < 3.0 * s2.max(0.01), "seed {seed}: R {r2} ± {s2}, lane R {lane_r}");
+    }
+}
+
+#[test]
+fn a_drive_without_manoeuvres_is_recovered_as_before() {
+    let d = drives::loop_once(3);
+    let options = RecoverOptions { name: "x".into(), ..Default::default() };
+    let whole = recover(&d.trajectory(), &options).unwrap();
+    let rec = recover_drive(&d.trajectory(), &options, PassesMode::Merged).unwrap();
+    assert_eq!(rec.roads.len(), 1);
+    assert_eq!(rec.roads[0].alignment, whole.alignment);
+    assert!(rec.layout.connectors.is_empty() && rec.layout.passes.len() == 1);
+}
+
+#[test]
+fn whole_mode_takes_the_drive_as_one_pass() {
+    let d = drives::three_roads(1);
+    let rec = run(&d, PassesMode::Whole);
+    assert_eq!(rec.roads.len(), 1);
+    assert!(rec.layout.connectors.is_empty());
+}
+
+/// Data the splitting was not tuned on: GNSS-like Gauss–Markov errors (σ 1 m, τ 100 s)
+/// at 1 Hz, and positions every 10 m without times.
+#[test]
+fn the_layout_holds_under_gnss_errors_and_sparse_untimed_positions() {
+    for seed in 1..=4 {
+        for (how, d) in [
+            ("1 Hz σ 1 m", drives::there_and_back(seed).with_gauss_markov(1.0, 100.0, seed).every(10)),
+            ("10 m untimed", drives::there_and_back(seed).untimed_every_m(10.0)),
+        ] {
+            let rec = run(&d, PassesMode::Merged);
+            assert_eq!((rec.roads.len(), kinds(&rec)), (1, vec![ConnectorKind::UTurn]), "{how} seed {seed}");
+            let (err, same) = radius_error_percent(&d.reference_line(0), &rec.roads[0].alignment);
+            eprintln!(
+                "there-and-back {how} seed {seed}: radius error {err:.3} %, elements as designed: {same}"
+            );
+        }
+        for (how, d) in [
+            ("1 Hz σ 1 m", drives::three_roads(seed).with_gauss_markov(1.0, 100.0, seed).every(10)),
+            ("10 m untimed", drives::three_roads(seed).untimed_every_m(10.0)),
+        ] {
+            let rec = run(&d, PassesMode::Merged);
+            assert_eq!(rec.roads.len(), 3, "{how} seed {seed}");
+            assert_eq!(rec.layout.connectors.len(), 2, "{how} seed {seed}");
+            assert_eq!(connector_on_alignment(&rec), None, "{how} seed {seed}");
+        }
+        let d = drives::loop_twice(seed).untimed_every_m(10.0);
+        let rec = run(&d, PassesMode::Merged);
+        assert_eq!(rec.roads.len(), 1, "loop twice untimed seed {seed}");
+    }
+}
