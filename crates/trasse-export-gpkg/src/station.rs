@@ -22,14 +22,27 @@ pub struct StationFinder<'a> {
     /// The same with its element stations: the Newton steps' lookups in O(log K).
     stationed: Stationed<'a>,
     samples: Vec<(f64, Pose)>,
+    /// Sample indices by cell of [`MAX_OFFSET_M`]: a sample within that distance of a
+    /// point lies in its cell or one of the eight around it.
+    cells: std::collections::HashMap<(i64, i64), Vec<usize>>,
     last: usize,
+}
+
+/// The cell of a point in [`StationFinder::cells`].
+fn cell(e: f64, n: f64) -> (i64, i64) {
+    ((e / MAX_OFFSET_M).floor() as i64, (n / MAX_OFFSET_M).floor() as i64)
 }
 
 impl<'a> StationFinder<'a> {
     /// Samples `alignment` for the searches.
     pub fn new(alignment: &'a Alignment) -> Self {
-        let samples = alignment.sample(SAMPLE_SPACING_M).into_iter().map(|s| (s.station_m, s.pose)).collect();
-        StationFinder { alignment, stationed: alignment.stationed(), samples, last: 0 }
+        let samples: Vec<(f64, Pose)> =
+            alignment.sample(SAMPLE_SPACING_M).into_iter().map(|s| (s.station_m, s.pose)).collect();
+        let mut cells: std::collections::HashMap<(i64, i64), Vec<usize>> = Default::default();
+        for (i, (_, p)) in samples.iter().enumerate() {
+            cells.entry(cell(p.easting_m, p.northing_m)).or_default().push(i);
+        }
+        StationFinder { alignment, stationed: alignment.stationed(), samples, cells, last: 0 }
     }
 
     fn nearest_in(&self, range: std::ops::Range<usize>, e: f64, n: f64) -> (usize, f64) {
@@ -66,7 +79,23 @@ impl<'a> StationFinder<'a> {
                 break;
             }
         }
-        let (i, d2) = found.unwrap_or_else(|| self.nearest_in(0..len, e, n));
+        // Else the nearest of the samples in the cells around the point: none there, and
+        // the point is on another road of the drive (no search of the whole alignment).
+        let (i, d2) = match found {
+            Some(f) => f,
+            None => {
+                let (ci, cj) = cell(e, n);
+                let near = (-1..=1)
+                    .flat_map(|di| (-1..=1).map(move |dj| (ci + di, cj + dj)))
+                    .flat_map(|c| self.cells.get(&c).into_iter().flatten().copied());
+                let d2 = |i: usize| {
+                    let p = &self.samples[i].1;
+                    (p.easting_m - e).powi(2) + (p.northing_m - n).powi(2)
+                };
+                near.map(|i| (i, d2(i)))
+                    .fold((0, f64::INFINITY), |best, c| if c.1 < best.1 { c } else { best })
+            }
+        };
         if d2 > (MAX_OFFSET_M + SAMPLE_SPACING_M).powi(2) {
             return None;
         }
@@ -84,7 +113,9 @@ impl<'a> StationFinder<'a> {
             let left = -de * c + dn * s;
             let k = self.stationed.curvature_at(sta);
             let step = along / (1.0 - k * left).max(0.1);
-            sta += step;
+            // Kept just beyond the ends: far beyond them a clothoid's evaluation costs
+            // ever more, and such a point is not on the alignment anyway.
+            sta = (sta + step).clamp(self.alignment.sta_start_m - 1.0, self.alignment.sta_end_m() + 1.0);
             if step.abs() < 1e-6 {
                 break;
             }

@@ -77,6 +77,65 @@ fn table(class: &str, headings: &[&str], rows: &[(String, Vec<String>)]) -> Stri
     o
 }
 
+/// The drive's passes (road, direction, lane offset and its σ, stations, times) and
+/// connectors, for a drive of more than one pass (`None` otherwise).
+pub fn passes_table(layout: &trasse_core::passes::DriveLayout, alignments: &[Alignment]) -> Option<String> {
+    if layout.passes.len() <= 1 && layout.connectors.is_empty() {
+        return None;
+    }
+    let finite = |v: f64| v.is_finite().then_some(v);
+    let rows: Vec<(String, Vec<String>)> = layout
+        .passes
+        .iter()
+        .enumerate()
+        .map(|(i, p)| {
+            let road = alignments.get(p.road).map_or("?", |a| a.name.as_str());
+            (
+                " class=\"pass\"".to_string(),
+                vec![
+                    (i + 1).to_string(),
+                    esc(road),
+                    (if p.forward { "forward" } else { "reverse" }).into(),
+                    num(Some(p.lane_offset_m), 2),
+                    num(finite(p.lane_offset_sigma_m), 3),
+                    format!("{}–{}", num(finite(p.station_m.0), 1), num(finite(p.station_m.1), 1)),
+                    format!("{}–{}", num(finite(p.time_s.0), 1), num(finite(p.time_s.1), 1)),
+                ],
+            )
+        })
+        .collect();
+    let mut o = table(
+        "passes",
+        &["pass", "road", "direction", "lane offset, m (left +)", "σ, m", "stations, m", "GPS time, s"],
+        &rows,
+    );
+    let rows: Vec<(String, Vec<String>)> = layout
+        .connectors
+        .iter()
+        .map(|c| {
+            let pass = |p: Option<usize>| p.map_or("–".into(), |p| (p + 1).to_string());
+            (
+                " class=\"connector\"".to_string(),
+                vec![
+                    esc(&c.kind.as_str().replace('_', " ")),
+                    num(Some(c.turn_deg), 0),
+                    num(Some(c.length_m), 0),
+                    format!("{} → {}", pass(c.between.0), pass(c.between.1)),
+                    format!("{}–{}", num(finite(c.time_s.0), 1), num(finite(c.time_s.1), 1)),
+                ],
+            )
+        })
+        .collect();
+    if !rows.is_empty() {
+        o.push_str(&table(
+            "connectors",
+            &["connector", "turn, ° (left +)", "length, m", "passes", "GPS time, s"],
+            &rows,
+        ));
+    }
+    Some(o)
+}
+
 /// Grid azimuth in degrees `[0, 360)` with 4 decimals (1 cm across at 140 m).
 fn azimuth_cell(heading_rad: f64) -> String {
     num(Some(heading_rad.to_degrees().rem_euclid(360.0)), 4)

@@ -7,8 +7,11 @@
 //! - the **map** in real grid coordinates (equal scales): trajectory in grey, elements
 //!   coloured by kind (line grey, arc red, clothoid blue — the GeoPackage's QGIS colours)
 //!   and tagged `#n R …`/`#n A …`, element boundaries as dots, station ticks labelled
-//!   `km+m`, a scale bar and a grid-north arrow;
-//! - per alignment: the **curvature diagram** (observed κ from the recovery, fitted κ
+//!   `km+m`, a scale bar and a grid-north arrow; for a drive split into passes
+//!   ([`ExportInput::layout`]) the roads named at their starts, the connectors (U-turns,
+//!   junction turns, …) marked, and beneath the map the **passes** (road, direction,
+//!   lane offset and its σ, stations, times) and **connectors** tables;
+//! - per alignment (one per road): the **curvature diagram** (observed κ from the recovery, fitted κ
 //!   of the elements coloured by kind and tagged with number and R or A — exactly
 //!   linear along each element, thesis §2.2.1 table 2.3 — and the element boundaries),
 //!   the **heading** and **height** profiles (grades and K values marked) against
@@ -22,7 +25,7 @@
 //!
 //! Plots are drawn with `plotters`' SVG backend; the page is well-formed XML (every
 //! element closed) so that it can be checked with an XML parser. Curvature samples of
-//! [`ExportInput::curvature`] belong to the first alignment (recovery yields one per drive).
+//! [`ExportInput::curvature`] belong to the first alignment (the first road).
 
 pub mod chart;
 pub mod html;
@@ -155,7 +158,18 @@ pub fn render(input: &ExportInput<'_>) -> Result<String> {
     let _ = writeln!(o, "<p class=\"note\">Element colours: {legend}</p>");
 
     section(&mut o, "map", "Map");
-    figure(&mut o, "map", &plots::map(input.alignments, input.trajectory)?);
+    let connectors = input.layout.map(|l| l.connectors.as_slice()).unwrap_or_default();
+    figure(&mut o, "map", &plots::map(input.alignments, input.trajectory, connectors)?);
+    if let Some(t) = input.layout.and_then(|l| html::passes_table(l, input.alignments)) {
+        let _ = writeln!(
+            o,
+            "<h3>Passes and connectors</h3>\n<p class=\"note\">The drive was split at its manoeuvres \
+             into passes; passes over the same road were recovered together as one alignment whose \
+             reference line is the centre of the driven lanes. Lane offsets are from that line, \
+             positive to the left of its station direction; the connectors are not design elements.</p>"
+        );
+        o.push_str(&t);
+    }
     o.push_str("</section>\n");
 
     for (i, a) in input.alignments.iter().enumerate() {

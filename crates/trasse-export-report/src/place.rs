@@ -44,6 +44,13 @@ pub fn place_epochs(a: &Alignment, t: &Trajectory, max_points: usize) -> Vec<Pla
         let p = &samples[i].pose;
         (p.easting_m - e).powi(2) + (p.northing_m - nn).powi(2)
     };
+    // Samples by cell of MAX_OFFSET_M: any sample within MAX_OFFSET_M of a point lies in
+    // the point's cell or one of its eight neighbours.
+    let cell = |e: f64, nn: f64| ((e / MAX_OFFSET_M).floor() as i64, (nn / MAX_OFFSET_M).floor() as i64);
+    let mut grid: std::collections::HashMap<(i64, i64), Vec<usize>> = Default::default();
+    for (i, sm) in samples.iter().enumerate() {
+        grid.entry(cell(sm.pose.easting_m, sm.pose.northing_m)).or_default().push(i);
+    }
     let nearest = |lo: usize, hi: usize, e: f64, nn: f64| {
         (lo..hi).min_by(|&i, &j| d2(i, e, nn).total_cmp(&d2(j, e, nn))).unwrap_or(lo)
     };
@@ -71,7 +78,18 @@ pub fn place_epochs(a: &Alignment, t: &Trajectory, max_points: usize) -> Vec<Pla
                 }
             };
         if d2(i, e, nn) > MAX_OFFSET_M * MAX_OFFSET_M {
-            i = nearest(0, samples.len(), e, nn);
+            // Far from where the last epoch was: the nearest sample in the cells around
+            // it, if any lies within MAX_OFFSET_M (an epoch on another road of the drive
+            // has none, and is passed over without a search of the whole alignment).
+            let (ci, cj) = cell(e, nn);
+            let found = (-1..=1)
+                .flat_map(|di| (-1..=1).map(move |dj| (ci + di, cj + dj)))
+                .flat_map(|c| grid.get(&c).into_iter().flatten().copied())
+                .min_by(|&a, &b| d2(a, e, nn).total_cmp(&d2(b, e, nn)));
+            match found {
+                Some(j) if d2(j, e, nn) <= MAX_OFFSET_M * MAX_OFFSET_M => i = j,
+                _ => continue,
+            }
         }
         // Newton steps Δs = (p − x(s))·t(s); the first from the sample's own pose. Each
         // step costs a clothoid evaluation: below a millimetre the last step is taken
@@ -81,14 +99,17 @@ pub fn place_epochs(a: &Alignment, t: &Trajectory, max_points: usize) -> Vec<Pla
             let (ts, tc) = p.heading_rad.sin_cos();
             (e - p.easting_m) * ts + (nn - p.northing_m) * tc
         };
-        let mut s = samples[i].station_m + along_at(&samples[i].pose);
+        // Stations kept just beyond the ends: far beyond them a clothoid's evaluation
+        // costs ever more (and the epoch is left out anyway).
+        let clamp = |s: f64| s.clamp(sta0 - 1.0, sta1 + 1.0);
+        let mut s = clamp(samples[i].station_m + along_at(&samples[i].pose));
         let mut p = stationed.pose_at(s);
         let mut along = along_at(&p);
         for _ in 0..3 {
             if along.abs() < 1e-3 {
                 break;
             }
-            s += along;
+            s = clamp(s + along);
             p = stationed.pose_at(s);
             along = along_at(&p);
         }

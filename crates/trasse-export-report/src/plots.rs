@@ -52,6 +52,8 @@ const OBSERVED: Colour = Colour(130, 130, 130);
 const TRACK: Colour = Colour(200, 200, 200);
 const FITTED: Colour = Colour(20, 20, 20);
 const BOUNDARY: Colour = Colour(255, 140, 0);
+/// Connectors between passes (U-turns, junction turns, …) on the map.
+const CONNECTOR: Colour = Colour(190, 0, 160);
 
 /// A map height that fits the north–south extent at the scale the east–west extent
 /// needs, within [`MAP_HEIGHT_PX`].
@@ -88,7 +90,11 @@ fn map_metres_per_px(lines: &[Line], height_px: u32) -> f64 {
 /// The map in real grid coordinates: trajectory in grey, elements coloured by kind
 /// and tagged with number and R or A, element boundaries as dots, station ticks with
 /// road-stationing labels, a scale bar and a grid-north arrow.
-pub fn map(alignments: &[Alignment], trajectory: Option<&Trajectory>) -> Result<String> {
+pub fn map(
+    alignments: &[Alignment],
+    trajectory: Option<&Trajectory>,
+    connectors: &[trasse_core::passes::Connector],
+) -> Result<String> {
     let mut lines = Vec::new();
     if let Some(t) = trajectory {
         let pts: Vec<(f64, f64)> = t.epochs.iter().map(|e| (e.easting_m, e.northing_m)).collect();
@@ -153,6 +159,28 @@ pub fn map(alignments: &[Alignment], trajectory: Option<&Trajectory>) -> Result<
             });
         }
     }
+    // A drive of several roads: each road's name at its start.
+    if alignments.len() > 1 {
+        for a in alignments {
+            let p = a.pose_at(a.sta_start_m);
+            chart.labels.push(Label {
+                at: left(&p, 60.0),
+                offset_px: (0, 0),
+                text: a.name.clone(),
+                colour: Colour(0, 0, 0),
+                size_px: 13,
+            });
+        }
+    }
+    for c in connectors {
+        chart.labels.push(Label {
+            at: (c.easting_m, c.northing_m),
+            offset_px: (10, -10),
+            text: c.kind.as_str().replace('_', " "),
+            colour: CONNECTOR,
+            size_px: 12,
+        });
+    }
     chart.lines = lines;
     chart.markers = vec![Markers {
         points: boundaries,
@@ -161,6 +189,15 @@ pub fn map(alignments: &[Alignment], trajectory: Option<&Trajectory>) -> Result<
         legend: Some("element boundary".into()),
         on_top: true,
     }];
+    if !connectors.is_empty() {
+        chart.markers.push(Markers {
+            points: connectors.iter().map(|c| (c.easting_m, c.northing_m)).collect(),
+            colour: CONNECTOR,
+            radius_px: 6,
+            legend: Some("connector (U-turn, junction turn, …)".into()),
+            on_top: true,
+        });
+    }
     chart::render(&chart)
 }
 

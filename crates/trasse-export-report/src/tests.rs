@@ -294,3 +294,53 @@ fn element_table_has_coordinates_azimuths_defined_sigmas_and_scrolls() {
     assert!(page.contains("<div class=\"scroll\">\n<table class=\"elements\">"));
     assert!(html::CSS.contains("div.scroll{overflow-x:auto"));
 }
+
+#[test]
+fn a_drive_of_two_roads_has_its_passes_connectors_and_road_names() {
+    use trasse_core::passes::{Connector, ConnectorKind, DriveLayout, Pass};
+    let mut d = sample_drive();
+    let mut second = d.alignments[0].clone();
+    second.name = "sample-r2".into();
+    for e in &mut second.elements {
+        e.start.northing_m += 2000.0;
+    }
+    d.alignments[0].name = "sample-r1".into();
+    d.alignments.push(second);
+    let pass = |road, forward, lane_offset_m| Pass {
+        road,
+        epochs: (0, 10),
+        forward,
+        lane_offset_m,
+        lane_offset_sigma_m: 0.012,
+        station_m: (0.0, 900.0),
+        time_s: (100.0, 190.0),
+    };
+    let layout = DriveLayout {
+        passes: vec![pass(0, true, -1.75), pass(0, false, 1.75), pass(1, true, 0.0)],
+        connectors: vec![Connector {
+            kind: ConnectorKind::UTurn,
+            epochs: (10, 20),
+            easting_m: 513_300.0,
+            northing_m: 5_403_100.0,
+            time_s: (190.0, 200.0),
+            length_m: 80.0,
+            turn_deg: 180.0,
+            between: (Some(0), Some(1)),
+        }],
+    };
+    let page = render(&ExportInput { layout: Some(&layout), ..d.input() }).unwrap();
+    assert!(page.contains("Passes and connectors"));
+    let passes = rows(&page, "pass");
+    assert_eq!(passes.len(), 3, "{passes:?}");
+    assert_eq!(passes[1][..4], ["2", "sample-r1", "reverse", "1.75"]);
+    let connectors = rows(&page, "connector");
+    assert_eq!(connectors[0][0], "u turn");
+    assert_eq!(connectors[0][3], "1 → 2");
+    let map = figure_svg(&page, "map");
+    let texts = svg_texts(map);
+    assert!(texts.iter().any(|t| t == "u turn"), "{texts:?}");
+    assert!(texts.iter().any(|t| t == "sample-r2"), "the roads are named on the map");
+    // One road driven once: no passes table.
+    let one = sample_drive();
+    assert!(!render(&one.input()).unwrap().contains("Passes and connectors"));
+}

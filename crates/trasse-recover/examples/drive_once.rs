@@ -1,7 +1,8 @@
 //! One multi-pass drive of `trasse_sim::zoo::drives` through `recover_drive`, printed:
 //! `cargo run --release -p trasse-recover --example drive_once -- there-and-back 1 [merged|separate|whole] [gm1.0,every10,untimed10]`
 //! (the last: a Gauss–Markov error of σ 1 m, τ 100 s added; every 10th sample; a
-//! position every 10 m without times).
+//! position every 10 m without times). With `DRIVE_CSV=PATH` in the environment the
+//! series is also written as a trajectory CSV (for `trasse recover`).
 
 use trasse_recover::{recover_drive, PassesMode, RecoverOptions};
 use trasse_sim::zoo::drives;
@@ -17,6 +18,7 @@ fn main() {
         "three-roads" => drives::three_roads(seed),
         "loop-twice" => drives::loop_twice(seed),
         "loop-once" => drives::loop_once(seed),
+        "four-roads-ten-passes" => drives::four_roads_ten_passes(seed),
         other => panic!("unknown drive {other}"),
     };
     for t in args.get(4).map_or("", String::as_str).split(',').filter(|t| !t.is_empty()) {
@@ -29,6 +31,9 @@ fn main() {
         } else {
             panic!("unknown transform {t}")
         };
+    }
+    if let Ok(path) = std::env::var("DRIVE_CSV") {
+        std::fs::write(&path, d.to_csv()).expect("the CSV is written");
     }
     let t0 = std::time::Instant::now();
     let rec =

@@ -181,6 +181,10 @@ pub fn recover_drive(
     Ok(DriveRecovery { roads: roads_out, layout: DriveLayout { passes, connectors } })
 }
 
+/// Smallest σ given to the passes of a merged road, m (a trajectory CSV's positions
+/// are written to 0.1 mm).
+const MIN_SIGMA_M: f64 = 0.001;
+
 /// One road's recovery and its passes (index in the drive, place on the road).
 type RoadResult = (Recovery, Vec<(usize, Pass)>);
 
@@ -222,11 +226,21 @@ fn road(
             offsets,
             projected.iter().map(|p| p.spread_m).collect::<Vec<_>>()
         );
-        // Passes without σ's get their scatter about the first chain as σ: the merged
-        // series is smoother than any pass, and cross-validation would take its
-        // averaged noise for shape.
-        let merged =
-            roads::merge(&projected, &start.alignment, centre, spacing_m(&first), trajectory.crs.clone());
+        // Passes without σ's get the largest scatter of any pass about the first chain
+        // (at least 1 mm) as σ: the merged series is smoother than any pass, and
+        // cross-validation would take its averaged noise for shape; one σ for all,
+        // since the first pass's scatter about its own chain is its fit's residual,
+        // the others' their noise and their misfit, and weights thousands of times
+        // apart make the smoothing follow the well-weighted stretch alone.
+        let sigma = projected.iter().map(|p| p.spread_m).fold(MIN_SIGMA_M, f64::max);
+        let merged = roads::merge(
+            &projected,
+            &start.alignment,
+            centre,
+            spacing_m(&first),
+            sigma,
+            trajectory.crs.clone(),
+        );
         let merged = Trajectory { height_datum: trajectory.height_datum, ..merged };
         recover(&merged, options)?
     };

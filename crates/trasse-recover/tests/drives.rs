@@ -24,6 +24,19 @@ fn radius_error_percent(truth: &Alignment, found: &Alignment) -> (f64, bool) {
     (worst, same)
 }
 
+/// Whether every arc's radius is within 0.3 % or 3σ (its stated σ) of the truth's.
+fn radii_within_sigma(truth: &Alignment, found: &Alignment) -> Result<(), String> {
+    for p in compare(truth, found).pairs {
+        let (Some(diff), Some(r)) = (p.radius_diff_m, p.design_radius_m) else { continue };
+        let sigma =
+            found.elements[p.other_index].quality.as_ref().and_then(|q| q.sigma_radius_m).unwrap_or(0.0);
+        if diff.abs() > (0.003 * r).max(3.0 * sigma) {
+            return Err(format!("R {r:.1} m found {:.1} ± {sigma:.1} m", r + diff));
+        }
+    }
+    Ok(())
+}
+
 fn kinds(rec: &DriveRecovery) -> Vec<ConnectorKind> {
     rec.layout.connectors.iter().map(|c| c.kind).collect()
 }
@@ -138,6 +151,29 @@ fn a_loop_driven_twice_has_about_one_over_root_two_the_sigma() {
         // Both passes in the right lane of a left-hand loop: R 120 + 1.75 m.
         let lane_r = d.reference_line(0).elements[2].radius_m().unwrap();
         assert!((r2 - lane_r).abs() < 3.0 * s2.max(0.01), "seed {seed}: R {r2} ± {s2}, lane R {lane_r}");
+    }
+}
+
+#[test]
+fn four_roads_driven_ten_times_are_four_roads() {
+    let d = drives::four_roads_ten_passes(1);
+    let rec = run(&d, PassesMode::Merged);
+    assert_eq!(rec.roads.len(), 4);
+    assert_eq!(rec.layout.passes.len(), 10);
+    let roads: Vec<usize> = rec.layout.passes.iter().map(|p| p.road).collect();
+    assert_eq!(roads, [0, 0, 1, 1, 2, 2, 3, 3, 0, 0], "each pass on its road, the first road twice");
+    let kinds = kinds(&rec);
+    assert_eq!(kinds.iter().filter(|k| **k == ConnectorKind::UTurn).count(), 5, "{kinds:?}");
+    assert_eq!(kinds.iter().filter(|k| **k == ConnectorKind::JunctionTurn).count(), 4, "{kinds:?}");
+    for (k, r) in rec.roads.iter().enumerate() {
+        let truth = d.reference_line(k);
+        let (_, same) = radius_error_percent(&truth, &r.alignment);
+        assert!(same, "road {}: elements not as designed", k + 1);
+        radii_within_sigma(&truth, &r.alignment).unwrap_or_else(|e| panic!("road {}: {e}", k + 1));
+    }
+    for (p, t) in rec.layout.passes.iter().zip(&d.passes) {
+        assert!((p.lane_offset_m - t.lane_offset_m).abs() < 0.2, "{p:?} vs {t:?}");
+        assert_eq!(p.forward, t.forward);
     }
 }
 

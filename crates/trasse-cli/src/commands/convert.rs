@@ -194,7 +194,7 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
         println!(
             "drive {}: {}{} elements, {:.1} m, residual RMS {:.3} m ({} trajectory, {} epochs) in {:.2} s",
             p.drive_id,
-            super::layout_phrase(&p.layout, p.alignments.len()),
+            trasse_cli::pipeline::summary::layout_phrase(&p.layout, p.alignments.len()),
             p.alignments.iter().map(|a| a.elements.len()).sum::<usize>(),
             p.alignments.iter().map(trasse_core::Alignment::length_m).sum::<f64>(),
             p.residual_rms_m,

@@ -78,25 +78,3 @@ pub fn passes_mode(text: &str) -> Result<trasse_recover::PassesMode, BadInput> {
     trasse_recover::PassesMode::parse(text.trim())
         .ok_or_else(|| BadInput(format!("--passes {text}: expected merged, separate or whole")))
 }
-
-/// `3 roads (4 passes; connectors: 2 u_turn, 1 junction_turn), ` for a drive of more
-/// than one pass; empty for one road driven once.
-pub fn layout_phrase(layout: &trasse_core::passes::DriveLayout, roads: usize) -> String {
-    if layout.passes.len() <= 1 && layout.connectors.is_empty() {
-        return String::new();
-    }
-    let mut kinds: Vec<(&str, usize)> = vec![];
-    for c in &layout.connectors {
-        match kinds.iter_mut().find(|k| k.0 == c.kind.as_str()) {
-            Some(k) => k.1 += 1,
-            None => kinds.push((c.kind.as_str(), 1)),
-        }
-    }
-    let kinds: Vec<String> = kinds.iter().map(|(k, n)| format!("{n} {k}")).collect();
-    format!(
-        "{roads} road{} ({} passes; connectors: {}), ",
-        if roads == 1 { "" } else { "s" },
-        layout.passes.len(),
-        if kinds.is_empty() { "none".to_string() } else { kinds.join(", ") }
-    )
-}

@@ -157,7 +157,7 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
                 .unwrap_or_default()
         );
     }
-    let phrase = super::layout_phrase(&rec.layout, rec.roads.len());
+    let phrase = trasse_cli::pipeline::summary::layout_phrase(&rec.layout, rec.roads.len());
     if !phrase.is_empty() {
         eprintln!("{}: {}", args.trajectory.display(), phrase.trim_end_matches([',', ' ']));
     }

@@ -64,6 +64,23 @@ pub fn readme_text(p: &Processed, files: &[String]) -> String {
          curve in m per % of grade change; times GPS seconds of week (GPS week in the GeoPackage).\n",
     );
     o.push_str("\nStations: metres along the alignment from its staStart in the drive direction.\n");
+    if p.layout.passes.len() > 1 || !p.layout.connectors.is_empty() {
+        let _ = writeln!(
+            o,
+            "\nRoads and passes: the drive was split at its manoeuvres into {} passes over {} road(s) \
+             ({}). Each road is one alignment (LandXML Alignment, GeoPackage alignment_elements.alignment), \
+             recovered from all its passes together; its reference line is the CENTRE OF THE DRIVEN LANES \
+             (the mean of the passes' lane offsets, each lane once), and its stations run in the direction \
+             of its longest pass. GeoPackage passes: each pass's road, direction (forward = along the \
+             stations) and lane offset from the reference line (m, positive left of the station \
+             direction, with its 1σ); connectors: the manoeuvres between passes (u_turn, junction_turn, \
+             roundabout, stop, gap, off_road), which are not design elements. --passes separate gives one \
+             alignment per pass, --passes whole takes the drive as one road driven once.",
+            p.layout.passes.len(),
+            p.alignments.len(),
+            super::summary::connector_counts(&p.layout)
+        );
+    }
     o.push_str("\nGrid vs ground: every length, station and radius is a GRID distance in the CRS.");
     if let Some((k, kh)) = ground_to_grid(p) {
         let _ = write!(

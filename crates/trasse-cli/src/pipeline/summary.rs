@@ -285,6 +285,36 @@ pub fn accuracy_vs_reference(
     Ok(out)
 }
 
+/// The connectors of a drive counted by kind, e.g. `2 u_turn, 1 junction_turn`
+/// (`none` without any).
+pub fn connector_counts(layout: &trasse_core::passes::DriveLayout) -> String {
+    let mut kinds: Vec<(&str, usize)> = vec![];
+    for c in &layout.connectors {
+        match kinds.iter_mut().find(|k| k.0 == c.kind.as_str()) {
+            Some(k) => k.1 += 1,
+            None => kinds.push((c.kind.as_str(), 1)),
+        }
+    }
+    if kinds.is_empty() {
+        return "none".into();
+    }
+    kinds.iter().map(|(k, n)| format!("{n} {k}")).collect::<Vec<_>>().join(", ")
+}
+
+/// `3 roads (4 passes; connectors: 2 u_turn, 1 junction_turn), ` for a drive of more
+/// than one pass; empty for one road driven once.
+pub fn layout_phrase(layout: &trasse_core::passes::DriveLayout, roads: usize) -> String {
+    if layout.passes.len() <= 1 && layout.connectors.is_empty() {
+        return String::new();
+    }
+    format!(
+        "{roads} road{} ({} passes; connectors: {}), ",
+        if roads == 1 { "" } else { "s" },
+        layout.passes.len(),
+        connector_counts(layout)
+    )
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

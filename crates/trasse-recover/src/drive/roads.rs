@@ -228,6 +228,7 @@ pub(crate) fn merge(
     chain: &Alignment,
     centre_m: f64,
     spacing_m: f64,
+    sigma_m: f64,
     crs: Option<String>,
 ) -> Trajectory {
     let st = chain.stationed();
@@ -260,8 +261,8 @@ pub(crate) fn merge(
                 acc.add(
                     lerp(a.1, b.1) - pass.offset_m + centre_m,
                     lerp(a.2.height_m, b.2.height_m),
-                    or(lerp(a.2.sigma_e_m, b.2.sigma_e_m), pass.spread_m),
-                    or(lerp(a.2.sigma_n_m, b.2.sigma_n_m), pass.spread_m),
+                    or(lerp(a.2.sigma_e_m, b.2.sigma_e_m), sigma_m),
+                    or(lerp(a.2.sigma_n_m, b.2.sigma_n_m), sigma_m),
                     a.2.source,
                 );
             }

@@ -204,9 +204,9 @@ fn beside(p: Pose, lane_m: f64) -> Pose {
 
 /// The alignment `offset_m` to the left of `a` (negative: right), as a chain: lines
 /// stay lines, arcs of curvature κ become arcs of κ/(1 − oκ) over (1 − oκ) of their
-/// length, clothoids become clothoids between the offset end curvatures (the offset
-/// of a clothoid is not a clothoid; over a lane's offset the difference is
-/// millimetres).
+/// length, clothoids clothoids between the offset end curvatures with the same
+/// deflection (the offset of a clothoid is no clothoid: the lines after a curve lie a
+/// few centimetres off; [`four_roads_track`]'s lanes are made exact).
 pub fn offset_alignment(a: &Alignment, offset_m: f64) -> Alignment {
     let o = offset_m;
     let specs: Vec<ElementSpec> = a
@@ -217,16 +217,25 @@ pub fn offset_alignment(a: &Alignment, offset_m: f64) -> Alignment {
             match e.kind {
                 trasse_core::ElementKind::Line => line(e.length_m),
                 trasse_core::ElementKind::Arc => arc(e.length_m * (1.0 - o * k0), k0 / (1.0 - o * k0)),
-                trasse_core::ElementKind::Clothoid => clothoid(
-                    e.length_m * (1.0 - o * (k0 + k1) / 2.0),
-                    k0 / (1.0 - o * k0),
-                    k1 / (1.0 - o * k1),
-                ),
+                trasse_core::ElementKind::Clothoid => offset_clothoid(e.length_m, k0, k1, o),
             }
         })
         .collect();
     let start = beside(a.elements[0].start, o);
     Alignment::from_chain(a.name.clone(), start, a.sta_start_m, &specs).expect("a valid offset chain")
+}
+
+/// The clothoid `offset_m` beside one of `length_m` from `k0` to `k1`: the offset end
+/// curvatures κ/(1 − oκ), over the length that keeps its deflection (the heading
+/// change of the offset curve is the road's).
+fn offset_clothoid(length_m: f64, k0: f64, k1: f64, offset_m: f64) -> ElementSpec {
+    let (a, b) = (k0 / (1.0 - offset_m * k0), k1 / (1.0 - offset_m * k1));
+    let length = if (a + b).abs() > 1e-12 {
+        length_m * (k0 + k1) / (a + b)
+    } else {
+        length_m * (1.0 - offset_m * (k0 + k1) / 2.0)
+    };
+    clothoid(length, a, b)
 }
 
 /// Points 0.5 m apart along the cubic Hermite curve from `a` to `b` with tangents of
@@ -446,8 +455,255 @@ pub fn loop_once(seed: u64) -> MultiPassDrive {
     d
 }
 
+/// A 5.4 km road from `start`: lines of 300–900 m between curves of R 400–1500 m
+/// (left or right, 60–120 m transitions, 100–400 m arcs), drawn from `rng`.
+fn random_road(name: &str, start: Pose, rng: &mut ChaCha8Rng) -> Alignment {
+    let mut specs = vec![line(rng.random_range(300.0..600.0))];
+    let mut length = specs_length(&specs);
+    while length < 5000.0 {
+        let r = rng.random_range(400.0..1500.0) * if rng.random_bool(0.5) { 1.0 } else { -1.0 };
+        specs.extend(curve(rng.random_range(60.0..120.0), rng.random_range(100.0..400.0), r));
+        specs.push(line(rng.random_range(300.0..900.0)));
+        length = specs_length(&specs);
+    }
+    road(name, start, &specs)
+}
+
+fn specs_length(specs: &[ElementSpec]) -> f64 {
+    specs
+        .iter()
+        .map(|s| match s {
+            ElementSpec::Line { length_m }
+            | ElementSpec::Arc { length_m, .. }
+            | ElementSpec::Clothoid { length_m, .. } => *length_m,
+        })
+        .sum()
+}
+
+/// A 60-minute drive of 10 passes over 4 roads: four 5.4 km roads leave a hub in the
+/// four diagonal directions; each is driven out, turned round with a U-turn and driven
+/// back, then a junction turn at the hub leads onto the next; the first road is
+/// driven out and back once more at the end (the bench of issue 17: 10 passes, 4 roads).
+pub fn four_roads_ten_passes(seed: u64) -> MultiPassDrive {
+    let mut rng = stream(seed, "four-roads-ten-passes");
+    let hub = (500_000.0, 5_400_000.0);
+    let roads: Vec<Alignment> = (0..4)
+        .map(|k| {
+            let az = (45.0 + 90.0 * k as f64).to_radians();
+            let start = Pose::new(hub.0 + 25.0 * az.sin(), hub.1 + 25.0 * az.cos(), az);
+            random_road(&format!("road-{}", k + 1), start, &mut rng)
+        })
+        .collect();
+    let speed = rng.random_range(14.0..16.0);
+    let mut legs = vec![];
+    for (i, &r) in [0usize, 1, 2, 3, 0].iter().enumerate() {
+        let a = &roads[r];
+        let end = a.sta_end_m();
+        if i > 0 {
+            // From the previous road's start (arriving at the hub) onto this one.
+            let prev = &roads[[0usize, 1, 2, 3, 0][i - 1]];
+            let p = prev.pose_at(0.0);
+            let arrive = Pose::new(p.easting_m, p.northing_m, p.heading_rad + std::f64::consts::PI);
+            let points = hermite(beside(arrive, RIGHT_LANE_M), beside(a.pose_at(0.0), RIGHT_LANE_M), 25.0);
+            legs.push(Leg::Free { kind: ConnectorKind::JunctionTurn, points });
+        }
+        legs.push(Leg::Road { road: r, from_m: 0.0, to_m: end, lane_m: RIGHT_LANE_M });
+        let p = a.pose_at(end);
+        let back = Pose::new(p.easting_m, p.northing_m, p.heading_rad + std::f64::consts::PI);
+        legs.push(Leg::Free {
+            kind: ConnectorKind::UTurn,
+            points: hermite(beside(p, RIGHT_LANE_M), beside(back, RIGHT_LANE_M), 30.0),
+        });
+        legs.push(Leg::Road { road: r, from_m: end, to_m: 0.0, lane_m: -RIGHT_LANE_M });
+    }
+    drive("four-roads-ten-passes", roads, &legs, speed, &mut rng)
+}
+
+/// The specs of the lane `offset_m` left of the road `specs` from `start` (negative:
+/// right), parallel to it to the millimetre: arcs of curvature κ become arcs of
+/// κ/(1 − oκ) over (1 − oκ) of their length, clothoids clothoids between the offset end
+/// curvatures — and since the offset of a clothoid is no clothoid, the line before each
+/// curve is lengthened or shortened until the lane's tangent after the curve lies
+/// exactly `offset_m` from the road's (the last line ends beside the road's end).
+fn lane_specs(start: Pose, specs: &[ElementSpec], offset_m: f64) -> Vec<ElementSpec> {
+    let o = offset_m;
+    let offset = |s: &ElementSpec| match *s {
+        ElementSpec::Line { length_m } => line(length_m),
+        ElementSpec::Arc { length_m, curvature_per_m: k } => arc(length_m * (1.0 - o * k), k / (1.0 - o * k)),
+        ElementSpec::Clothoid { length_m, curvature_start_per_m: k0, curvature_end_per_m: k1 } => {
+            offset_clothoid(length_m, k0, k1, o)
+        }
+    };
+    let centre = Alignment::from_chain("centre", start, 0.0, specs).expect("a valid chain");
+    let ends: Vec<Pose> = centre.elements.iter().map(|e| e.end()).collect();
+    let end_of = |from: Pose, part: &[ElementSpec]| {
+        Alignment::from_chain("lane", from, 0.0, part)
+            .map_or(from, |a| a.elements[a.elements.len() - 1].end())
+    };
+    // Signed distance of `p` left of the line through `q` along its heading, and along it.
+    let frame = |p: Pose, q: Pose| {
+        let (te, tn) = trasse_core::angle::azimuth_to_unit(q.heading_rad);
+        let (de, dn) = (p.easting_m - q.easting_m, p.northing_m - q.northing_m);
+        (-de * tn + dn * te, de * te + dn * tn)
+    };
+    let is_line = |s: &ElementSpec| matches!(s, ElementSpec::Line { .. });
+    let mut out = vec![];
+    let mut at = beside(start, o);
+    let mut j = 0;
+    while j < specs.len() {
+        let group_end = (j + 1..specs.len()).find(|&m| is_line(&specs[m])).unwrap_or(specs.len());
+        match specs[j] {
+            ElementSpec::Line { length_m } if group_end > j + 1 => {
+                let group: Vec<ElementSpec> = specs[j + 1..group_end].iter().map(offset).collect();
+                let target = ends[group_end - 1];
+                let miss = |l: f64| {
+                    let mut part = vec![line(l)];
+                    part.extend(group.iter().copied());
+                    frame(end_of(at, &part), target).0 - o
+                };
+                let (e0, e1) = (miss(length_m), miss(length_m + 1.0));
+                let l = if (e1 - e0).abs() > 1e-6 { length_m - e0 / (e1 - e0) } else { length_m };
+                out.push(line(l.max(0.1)));
+                out.extend(group.iter().copied());
+                at = end_of(at, &out[out.len() - group.len() - 1..]);
+                j = group_end;
+            }
+            ElementSpec::Line { .. } => {
+                // The last line: to beside the road's end.
+                let along = -frame(at, ends[specs.len() - 1]).1;
+                out.push(line(along.max(0.1)));
+                at = end_of(at, &out[out.len() - 1..]);
+                j += 1;
+            }
+            _ => {
+                out.push(offset(&specs[j]));
+                at = end_of(at, &out[out.len() - 1..]);
+                j += 1;
+            }
+        }
+    }
+    out
+}
+
+/// The specs driven backwards: reversed, every curvature of the other sign.
+fn reversed(specs: &[ElementSpec]) -> Vec<ElementSpec> {
+    specs
+        .iter()
+        .rev()
+        .map(|s| match *s {
+            ElementSpec::Line { length_m } => line(length_m),
+            ElementSpec::Arc { length_m, curvature_per_m } => arc(length_m, -curvature_per_m),
+            ElementSpec::Clothoid { length_m, curvature_start_per_m, curvature_end_per_m } => {
+                clothoid(length_m, -curvature_end_per_m, -curvature_start_per_m)
+            }
+        })
+        .collect()
+}
+
+/// A lane-to-lane U-turn of R 10 m arcs: 54.02° right, 288.04° left, 54.02° right,
+/// which ends 3.5 m to the left of its start, facing back.
+fn teardrop() -> [ElementSpec; 3] {
+    let (r, t1) = (10.0, 0.942_830_155_747_711_2_f64);
+    [arc(r * t1, -1.0 / r), arc(r * (std::f64::consts::PI + 2.0 * t1), 1.0 / r), arc(r * t1, -1.0 / r)]
+}
+
+/// One continuous track for the van simulator of 10 passes over 4 roads (the bench of
+/// issue 17 through `convert`): four roads of `road_m` (lines of 300–900 m between
+/// curves of R 400–1500 m) leave a junction in four directions; each is driven out in
+/// the right-hand lane, turned round with a U-turn ([`teardrop`]), driven back, and a
+/// right turn (R 15 m) at the junction leads onto the next; the fourth road is driven
+/// out and back twice. Returns the track and the roads' centre lines.
+pub fn four_roads_track(seed: u64, road_m: f64) -> (Alignment, Vec<Alignment>) {
+    let mut rng = stream(seed, "four-roads-track");
+    let roads: Vec<Vec<ElementSpec>> = (0..4)
+        .map(|_| {
+            let mut specs = vec![line(rng.random_range(300.0..600.0))];
+            while specs_length(&specs) < road_m {
+                let r = rng.random_range(400.0..1500.0) * if rng.random_bool(0.5) { 1.0 } else { -1.0 };
+                specs.extend(curve(rng.random_range(60.0..120.0), rng.random_range(100.0..400.0), r));
+                specs.push(line(rng.random_range(300.0..900.0)));
+            }
+            specs
+        })
+        .collect();
+    let junction = [line(5.0), arc(15.0 * std::f64::consts::FRAC_PI_2, -1.0 / 15.0), line(5.0)];
+    let start = Pose::new(500_000.0, 5_400_000.0, 30f64.to_radians());
+    let mut chain: Vec<ElementSpec> = vec![];
+    let mut centres = vec![];
+    // The pose where the chain so far ends.
+    let end_of = |chain: &[ElementSpec]| {
+        Alignment::from_chain("track", start, 0.0, chain)
+            .map_or(start, |a| a.elements[a.elements.len() - 1].end())
+    };
+    for (k, specs) in roads.iter().enumerate() {
+        if k > 0 {
+            chain.extend(junction);
+        }
+        // The road's centre line starts half a lane left of where its out lane starts.
+        let centre_start = beside(if chain.is_empty() { start } else { end_of(&chain) }, -RIGHT_LANE_M);
+        let road_line = road(&format!("road-{}", k + 1), centre_start, specs);
+        let out_lane = lane_specs(centre_start, specs, RIGHT_LANE_M);
+        let back_lane = reversed(&lane_specs(centre_start, specs, -RIGHT_LANE_M));
+        let times = if k == 3 { 2 } else { 1 };
+        for t in 0..times {
+            if t > 0 {
+                chain.extend(teardrop());
+            }
+            chain.extend(out_lane.iter().copied());
+            chain.extend(teardrop());
+            chain.extend(back_lane.iter().copied());
+        }
+        centres.push(road_line);
+    }
+    let track = Alignment::from_chain("four-roads", start, 0.0, &chain).expect("a valid chain");
+    (track, centres)
+}
+
 fn stream(seed: u64, name: &str) -> ChaCha8Rng {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     rng.set_stream(super::stream_id(name));
     rng
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use trasse_core::alignment::compare::Projector;
+
+    /// The lanes of [`four_roads_track`] are parallel to their road to the millimetre.
+    #[test]
+    fn lanes_are_parallel_to_their_road() {
+        let mut rng = stream(5, "lanes");
+        let mut specs = vec![line(400.0)];
+        for _ in 0..4 {
+            let r = rng.random_range(400.0..1500.0) * if rng.random_bool(0.5) { 1.0 } else { -1.0 };
+            specs.extend(curve(rng.random_range(60.0..120.0), rng.random_range(100.0..400.0), r));
+            specs.push(line(rng.random_range(300.0..900.0)));
+        }
+        let start = Pose::new(500_000.0, 5_400_000.0, 0.3);
+        let centre = road("c", start, &specs);
+        let projector = Projector::new(&centre);
+        for o in [RIGHT_LANE_M, -RIGHT_LANE_M] {
+            let lane =
+                Alignment::from_chain("lane", beside(start, o), 0.0, &lane_specs(start, &specs, o)).unwrap();
+            // On the road's lines the lane is exact; inside a transition the offset of a
+            // clothoid is no clothoid (a few centimetres for R ≥ 400 m).
+            let (mut on_lines, mut anywhere) = (0.0_f64, 0.0_f64);
+            for s in lane.sample(5.0) {
+                let f = projector.project(&s.pose);
+                let off = (f.offset_m - o).abs();
+                anywhere = anywhere.max(off);
+                if centre.curvature_at(f.station_m) == 0.0 {
+                    on_lines = on_lines.max(off);
+                }
+            }
+            assert!(
+                on_lines < 0.005 && anywhere < 0.15,
+                "lane {o} m: {on_lines:.4} m off parallel on the lines, {anywhere:.3} m anywhere"
+            );
+            let end = lane.pose_at(lane.sta_end_m());
+            let f = projector.project(&end);
+            assert!((f.station_m - centre.sta_end_m()).abs() < 0.05, "ends beside the road's end: {f:?}");
+        }
+    }
 }
