@@ -25,7 +25,7 @@ check() { # label
     echo "gpkg check ($1): ogrinfo reported problems:"; cat "$tmp/ogrinfo.err"; grep -E '^(ERROR|Warning)' "$tmp/ogrinfo.txt" || true
     exit 1
   fi
-  for layer in alignment_elements tangent_points trajectory vertical_elements curvature drives \
+  for layer in alignment_elements tangent_points trajectory vertical_elements curvature drives passes connectors \
                gdf_attributes adas_profile layer_styles; do
     grep -q "^Layer name: $layer\$" "$tmp/ogrinfo.txt" || { echo "gpkg check ($1): layer $layer missing"; exit 1; }
   done
