@@ -25,7 +25,7 @@ use trasse_core::angle::{azimuth_of, wrap_pi};
 use trasse_core::{Alignment, Pose, Trajectory, TrajectoryEpoch};
 
 /// Largest distance between two passes of one road, m (lanes of one carriageway).
-pub(crate) const MATCH_M: f64 = 8.0;
+const MATCH_M: f64 = 8.0;
 /// Sample spacing of the passes for matching, m.
 const SAMPLE_M: f64 = 5.0;
 /// Hash-grid cell, m.

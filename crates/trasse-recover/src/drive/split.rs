@@ -22,7 +22,7 @@ use trasse_core::passes::ConnectorKind;
 use trasse_core::Trajectory;
 
 /// Shortest pass kept, m: a shorter stretch between two manoeuvres is part of them.
-pub(crate) const MIN_PASS_M: f64 = 50.0;
+const MIN_PASS_M: f64 = 50.0;
 /// Heading change across the turn window that marks a manoeuvre, degrees.
 const TURN_DEG: f64 = 60.0;
 /// Fastest a manoeuvre is driven, m/s (where the trajectory has times).

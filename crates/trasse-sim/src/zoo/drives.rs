@@ -13,7 +13,7 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use trasse_core::alignment::ElementSpec;
 use trasse_core::passes::ConnectorKind;
-use trasse_core::{Alignment, Pose, Trajectory, TrajectoryEpoch, TrajectorySource};
+use trasse_core::{Alignment, Pose, Trajectory};
 
 /// Lane offset of the right-hand lane from the centre line, m (negative: right).
 pub const RIGHT_LANE_M: f64 = -1.75;
@@ -68,25 +68,8 @@ pub struct MultiPassDrive {
 impl MultiPassDrive {
     /// The series as a trajectory without σ's, heading or speed (source `external`).
     pub fn trajectory(&self) -> Trajectory {
-        let epochs = (0..self.time_s.len())
-            .map(|k| TrajectoryEpoch {
-                time_s: self.time_s[k],
-                easting_m: self.easting_m[k],
-                northing_m: self.northing_m[k],
-                height_m: self.height_m[k],
-                heading_rad: f64::NAN,
-                speed_mps: f64::NAN,
-                sigma_e_m: f64::NAN,
-                sigma_n_m: f64::NAN,
-                source: TrajectorySource::External,
-            })
-            .collect();
-        Trajectory {
-            crs: Some("EPSG:25832".into()),
-            gps_week: None,
-            height_datum: Default::default(),
-            epochs,
-        }
+        let columns = [&self.time_s[..], &self.easting_m, &self.northing_m, &self.height_m];
+        super::series_trajectory(columns, None, Some("EPSG:25832".into()))
     }
 
     /// The series as a trajectory CSV `time,easting,northing,height`, as `trasse recover` reads it.

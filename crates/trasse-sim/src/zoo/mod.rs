@@ -133,29 +133,35 @@ impl Case {
     /// The series as a trajectory (source `external`; the receiver σ per axis where the
     /// family has one, else no σ's).
     pub fn trajectory(&self) -> trasse_core::Trajectory {
-        let epochs = (0..self.len())
-            .map(|k| {
-                let sigma = self.sigma_m.as_ref().map_or(f64::NAN, |s| s[k]);
-                trasse_core::TrajectoryEpoch {
-                    time_s: self.time_s[k],
-                    easting_m: self.easting_m[k],
-                    northing_m: self.northing_m[k],
-                    height_m: self.height_m[k],
-                    heading_rad: f64::NAN,
-                    speed_mps: f64::NAN,
-                    sigma_e_m: sigma,
-                    sigma_n_m: sigma,
-                    source: trasse_core::TrajectorySource::External,
-                }
-            })
-            .collect();
-        trasse_core::Trajectory {
-            crs: self.truth.crs.clone(),
-            gps_week: None,
-            height_datum: Default::default(),
-            epochs,
-        }
+        let columns = [&self.time_s[..], &self.easting_m, &self.northing_m, &self.height_m];
+        series_trajectory(columns, self.sigma_m.as_deref(), self.truth.crs.clone())
     }
+}
+
+/// A position series (time, easting, northing, height; a σ per axis where given) as a
+/// trajectory of source `external` without heading or speed.
+fn series_trajectory(
+    [time_s, easting_m, northing_m, height_m]: [&[f64]; 4],
+    sigma_m: Option<&[f64]>,
+    crs: Option<String>,
+) -> trasse_core::Trajectory {
+    let epochs = (0..time_s.len())
+        .map(|k| {
+            let sigma = sigma_m.map_or(f64::NAN, |s| s[k]);
+            trasse_core::TrajectoryEpoch {
+                time_s: time_s[k],
+                easting_m: easting_m[k],
+                northing_m: northing_m[k],
+                height_m: height_m[k],
+                heading_rad: f64::NAN,
+                speed_mps: f64::NAN,
+                sigma_e_m: sigma,
+                sigma_n_m: sigma,
+                source: trasse_core::TrajectorySource::External,
+            }
+        })
+        .collect();
+    trasse_core::Trajectory { crs, gps_week: None, height_datum: Default::default(), epochs }
 }
 
 /// What a family's errors are.
