@@ -71,7 +71,7 @@ fn rusqlite_geopackage_reads_in_gdal_in_the_same_process() {
     );
     assert_eq!(find("tangent_points").1, 4);
     assert_eq!(find("vertical_elements").1, 3);
-    assert_eq!(find("layer_styles").1, 9, "5 layers' styles and 4 attribute tables' aliases");
+    assert_eq!(find("layer_styles").1, 11, "6 layers' styles and 5 attribute tables' aliases");
     // GDAL reads our geometry blobs: the first element's start point.
     let ds = Dataset::open(&path).unwrap();
     let mut layer = ds.layer_by_name("alignment_elements").unwrap();
@@ -93,9 +93,11 @@ fn ogr_writes_geopackage_and_flatgeobuf_with_the_same_tables() {
         [
             "adas_profile",
             "alignment_elements",
+            "connectors",
             "curvature",
             "drives",
             "gdf_attributes",
+            "passes",
             "stations",
             "tangent_points",
             "trajectory",
