@@ -19,6 +19,12 @@ fn main() {
         "loop-twice" => drives::loop_twice(seed),
         "loop-once" => drives::loop_once(seed),
         "four-roads-ten-passes" => drives::four_roads_ten_passes(seed),
+        "yard-visit" => drives::yard_visit(seed),
+        "stop-on-road" => {
+            let d = drives::there_and_back(seed);
+            let at = d.passes[0].samples.1 / 3;
+            d.with_stop(at, 30.0, seed)
+        }
         other => panic!("unknown drive {other}"),
     };
     for t in args.get(4).map_or("", String::as_str).split(',').filter(|t| !t.is_empty()) {

@@ -85,10 +85,15 @@ pub fn recover_drive(
     mode: PassesMode,
 ) -> Result<DriveRecovery> {
     options.validate()?;
+    let found = split::split(trajectory);
     let found = match mode {
-        PassesMode::Whole => split::Split { passes: vec![(0, trajectory.epochs.len())], manoeuvres: vec![] },
-        _ => split::split(trajectory),
+        PassesMode::Whole => split::whole(trajectory, found.stops),
+        _ => found,
     };
+    // Stops as speed 0 where the trajectory states no speed: recovery then merges each
+    // into one point (their jitter, centimetres to metres, would be shape to it).
+    let marked = mark_stops(trajectory, &found.stops);
+    let trajectory = marked.as_ref().unwrap_or(trajectory);
     let ep = &trajectory.epochs;
     let times = |(a, b): (usize, usize)| {
         let t = |i: usize| ep.get(i).map_or(f64::NAN, |x| x.time_s);
@@ -181,6 +186,25 @@ pub fn recover_drive(
     Ok(DriveRecovery { roads: roads_out, layout: DriveLayout { passes, connectors } })
 }
 
+/// The trajectory with speed 0 at the epochs of `stops` that state no speed (`None`
+/// when there is nothing to mark).
+fn mark_stops(trajectory: &Trajectory, stops: &[(usize, usize)]) -> Option<Trajectory> {
+    let unmarked =
+        |&(a, b): &(usize, usize)| trajectory.epochs[a..b].iter().any(|e| !e.speed_mps.is_finite());
+    if !stops.iter().any(unmarked) {
+        return None;
+    }
+    let mut t = trajectory.clone();
+    for &(a, b) in stops {
+        for e in &mut t.epochs[a..b] {
+            if !e.speed_mps.is_finite() {
+                e.speed_mps = 0.0;
+            }
+        }
+    }
+    Some(t)
+}
+
 /// Smallest σ given to the passes of a merged road, m (a trajectory CSV's positions
 /// are written to 0.1 mm).
 const MIN_SIGMA_M: f64 = 0.001;
@@ -241,7 +265,12 @@ fn road(
             sigma,
             trajectory.crs.clone(),
         );
-        let merged = Trajectory { height_datum: trajectory.height_datum, ..merged };
+        let mut merged = Trajectory { height_datum: trajectory.height_datum, ..merged };
+        // Stations in the direction the road was first driven.
+        let earliest = members.iter().min_by_key(|m| m.0).expect("a road has passes");
+        if !earliest.1 {
+            merged.epochs.reverse();
+        }
         recover(&merged, options)?
     };
     let passes = members

@@ -131,6 +131,9 @@ fn three_roads_joined_by_a_junction_turn_and_a_roundabout() {
 
 #[test]
 fn a_loop_driven_twice_has_about_one_over_root_two_the_sigma() {
+    // Each σ is itself an estimate (of the noise identified on one drive): the ratio is
+    // judged over the seeds, each seed only against a wide band.
+    let mut ratios = vec![];
     for seed in 1..=4 {
         let d = drives::loop_twice(seed);
         let twice = run(&d, PassesMode::Merged);
@@ -147,11 +150,14 @@ fn a_loop_driven_twice_has_about_one_over_root_two_the_sigma() {
             "seed {seed}: arc R {r1:.2} ± {s1:.4} m once, {r2:.2} ± {s2:.4} m twice: ratio {:.2}",
             s2 / s1
         );
-        assert!((0.5..0.9).contains(&(s2 / s1)), "seed {seed}: σ ratio {:.2}", s2 / s1);
+        assert!((0.4..1.0).contains(&(s2 / s1)), "seed {seed}: σ ratio {:.2}", s2 / s1);
+        ratios.push(s2 / s1);
         // Both passes in the right lane of a left-hand loop: R 120 + 1.75 m.
         let lane_r = d.reference_line(0).elements[2].radius_m().unwrap();
         assert!((r2 - lane_r).abs() < 3.0 * s2.max(0.01), "seed {seed}: R {r2} ± {s2}, lane R {lane_r}");
     }
+    let mean = ratios.iter().sum::<f64>() / ratios.len() as f64;
+    assert!((0.55..0.85).contains(&mean), "mean σ ratio {mean:.2} over seeds, 1/√2 = 0.71: {ratios:?}");
 }
 
 #[test]
@@ -174,6 +180,40 @@ fn four_roads_driven_ten_times_are_four_roads() {
     for (p, t) in rec.layout.passes.iter().zip(&d.passes) {
         assert!((p.lane_offset_m - t.lane_offset_m).abs() < 0.2, "{p:?} vs {t:?}");
         assert_eq!(p.forward, t.forward);
+    }
+}
+
+/// A yard beside the road's end (400 m of slow turns, a minute parked): one connector
+/// off the road, and none of the yard in the road.
+#[test]
+fn a_yard_visit_is_an_off_road_connector() {
+    for seed in 1..=3 {
+        let d = drives::yard_visit(seed);
+        let rec = run(&d, PassesMode::Merged);
+        assert_eq!(rec.roads.len(), 1, "seed {seed}");
+        assert_eq!(kinds(&rec), [ConnectorKind::OffRoad], "seed {seed}");
+        let truth = d.reference_line(0);
+        let (err, same) = radius_error_percent(&truth, &rec.roads[0].alignment);
+        assert!(
+            same && err < 0.3,
+            "seed {seed}: {err:.3} %, {:?}",
+            compare(&truth, &rec.roads[0].alignment).extra
+        );
+    }
+}
+
+/// Half a minute standing at a traffic light with 2 cm of jitter and no speed column:
+/// no connector (the heading does not change), and the stop is one point to recovery
+/// (its jitter once made the fit miss the road by 64 m RMS).
+#[test]
+fn a_stop_on_the_road_is_neither_a_connector_nor_shape() {
+    for seed in 1..=3 {
+        let d = drives::there_and_back(seed);
+        let d = d.with_stop(d.passes[0].samples.1 / 3, 30.0, seed);
+        let rec = run(&d, PassesMode::Merged);
+        assert_eq!(kinds(&rec), [ConnectorKind::UTurn], "seed {seed}");
+        let (err, same) = radius_error_percent(&d.reference_line(0), &rec.roads[0].alignment);
+        assert!(same && err < 0.3, "seed {seed}: {err:.3} %");
     }
 }
 

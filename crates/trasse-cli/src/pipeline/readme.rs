@@ -70,8 +70,8 @@ pub fn readme_text(p: &Processed, files: &[String]) -> String {
             "\nRoads and passes: the drive was split at its manoeuvres into {} passes over {} road(s) \
              ({}). Each road is one alignment (LandXML Alignment, GeoPackage alignment_elements.alignment), \
              recovered from all its passes together; its reference line is the CENTRE OF THE DRIVEN LANES \
-             (the mean of the passes' lane offsets, each lane once), and its stations run in the direction \
-             of its longest pass. GeoPackage passes: each pass's road, direction (forward = along the \
+             (the mean of the passes' lane offsets, each lane once), and its stations run the way its first \
+             pass drove it. GeoPackage passes: each pass's road, direction (forward = along the \
              stations) and lane offset from the reference line (m, positive left of the station \
              direction, with its 1σ); connectors: the manoeuvres between passes (u_turn, junction_turn, \
              roundabout, stop, gap, off_road), which are not design elements. --passes separate gives one \

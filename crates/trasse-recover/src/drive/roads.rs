@@ -6,8 +6,9 @@
 //! within [`MATCH_M`] that runs parallel or antiparallel to it within 25°. Crossing
 //! roads meet at a point at an angle and never match; the two carriageways of a dual
 //! carriageway are farther apart than one carriageway's lanes. Matched passes form
-//! roads by union; each pass's direction relative to the road's first (longest) pass
-//! follows from the majority of its matches.
+//! roads by union; each pass's direction relative to the road's longest pass follows
+//! from the majority of its matches (the road's stations then run the way its first
+//! pass in time drove it).
 //!
 //! **Merging** is a joint least-squares fit of one element chain to all passes with a
 //! lateral offset per pass, solved by alternation: the offsets given the chain, then
@@ -32,6 +33,8 @@ const SAMPLE_M: f64 = 5.0;
 const CELL_M: f64 = 20.0;
 /// Largest direction difference of matching samples, degrees (or from antiparallel).
 const PARALLEL_DEG: f64 = 25.0;
+/// Epochs slower than this are stopped, m/s (as recovery's default `stop_speed_mps`).
+const STOPPED_MPS: f64 = 0.2;
 /// Lane offsets closer than this are one lane, m.
 const LANE_M: f64 = 1.0;
 
@@ -178,6 +181,8 @@ pub(crate) fn project(traj: &Trajectory, range: (usize, usize), chain: &Alignmen
     let mut points: Vec<(f64, f64, TrajectoryEpoch)> = traj.epochs[range.0..range.1]
         .iter()
         .filter(|x| x.easting_m.is_finite() && x.northing_m.is_finite())
+        // A stop is one place, not hundreds of offsets.
+        .filter(|x| !(x.speed_mps.is_finite() && x.speed_mps.abs() < STOPPED_MPS))
         .filter_map(|x| {
             let f = projector.project(&Pose::new(x.easting_m, x.northing_m, 0.0));
             f.inside.then_some((f.station_m, f.offset_m, *x))

@@ -14,8 +14,13 @@
 //!   more than 60° there, driven at less than 12 m/s where times are known, marks a
 //!   manoeuvre. A road's own curves stay below it (60° over 40 m is R 38 m); a junction
 //!   turn (R 10–20 m), a roundabout and a U-turn do not. Each marked stretch grows by
-//!   the window's reach on both sides, so that no part of the manoeuvre is left to a
-//!   pass, and stretches closer than [`MIN_PASS_M`] join.
+//!   the window's reach on both sides, then along the bends tighter than R 50 m and the
+//!   driving slower than half the drive's median speed that lead into and out of it
+//!   (at most 200 m), so that no part of the manoeuvre is left to a pass; stretches
+//!   closer than [`MIN_PASS_M`] join.
+//!
+//! The stops are returned too: recovery gives them speed 0 where the trajectory has no
+//! speed, so that each is one point to it whatever its jitter.
 
 use trasse_core::angle::{azimuth_of, wrap_pi};
 use trasse_core::passes::ConnectorKind;
@@ -27,6 +32,10 @@ const MIN_PASS_M: f64 = 50.0;
 const TURN_DEG: f64 = 60.0;
 /// Fastest a manoeuvre is driven, m/s (where the trajectory has times).
 const MANOEUVRE_SPEED_MPS: f64 = 12.0;
+/// Radius below which the bends next to a manoeuvre belong to it, m.
+const R_TIGHT_M: f64 = 50.0;
+/// Farthest a manoeuvre grows along such bends, m.
+const MAX_GROW_M: f64 = 200.0;
 /// Heading change across a stop that makes it a connector, degrees.
 const STOP_TURN_DEG: f64 = 30.0;
 /// Shortest stand-still that is a stop, s.
@@ -43,6 +52,9 @@ const REVISIT_M: f64 = 8.0;
 /// a junction turn turns one way (excess ≈ 0), a roundabout deflects right, circles
 /// left and deflects right again (excess ≈ twice the deflections and more).
 const ROUNDABOUT_EXCESS_DEG: f64 = 90.0;
+/// Longest manoeuvre that is on the road network, m: a longer one driven at less than
+/// 5 m/s on average is off it (a yard, a car park).
+const OFF_ROAD_M: f64 = 300.0;
 /// Grid spacing of the headings, m.
 const GRID_M: f64 = 2.0;
 
@@ -67,6 +79,9 @@ pub(crate) struct Split {
     pub passes: Vec<(usize, usize)>,
     /// The manoeuvres.
     pub manoeuvres: Vec<Manoeuvre>,
+    /// First and one past the last epoch of each stop (within 2 m, or 3σ of the
+    /// stated position error, for 5 s or more), on a pass or in a manoeuvre.
+    pub stops: Vec<(usize, usize)>,
 }
 
 /// A region of the distance axis marked as a manoeuvre, m, with whether it holds a gap.
@@ -91,6 +106,8 @@ struct Path {
     stops: Vec<f64>,
     /// Distances at which a gap lies (between the point before and after).
     gaps: Vec<(f64, f64)>,
+    /// Epoch ranges of the stops.
+    stop_epochs: Vec<(usize, usize)>,
 }
 
 /// Splits `trajectory` at its manoeuvres.
@@ -98,7 +115,7 @@ pub(crate) fn split(trajectory: &Trajectory) -> Split {
     let path = Path::new(trajectory);
     let total_m = path.d.last().copied().unwrap_or(0.0);
     if path.d.len() < 3 || total_m < 2.0 * MIN_PASS_M {
-        return whole(trajectory);
+        return whole(trajectory, path.stop_epochs);
     }
     let h = chord_m(&path);
     let w = (4.0 * h).max(40.0);
@@ -109,14 +126,16 @@ pub(crate) fn split(trajectory: &Trajectory) -> Split {
     regions.sort_by(|a, b| a.from_m.total_cmp(&b.from_m));
     let regions = join(regions, total_m);
     if regions.is_empty() {
-        return whole(trajectory);
+        return whole(trajectory, path.stop_epochs);
     }
-    assemble(trajectory, &path, &grid, &regions, h)
+    let mut out = assemble(trajectory, &path, &grid, &regions, h);
+    out.stops = path.stop_epochs;
+    out
 }
 
-/// The whole trajectory as one pass.
-fn whole(trajectory: &Trajectory) -> Split {
-    Split { passes: vec![(0, trajectory.epochs.len())], manoeuvres: vec![] }
+/// The whole trajectory as one pass, with its stops.
+pub(crate) fn whole(trajectory: &Trajectory, stops: Vec<(usize, usize)>) -> Split {
+    Split { passes: vec![(0, trajectory.epochs.len())], manoeuvres: vec![], stops }
 }
 
 impl Path {
@@ -130,6 +149,7 @@ impl Path {
         let t: Vec<f64> = ep.iter().map(|(_, x)| x.time_s).collect();
         // Stay points: the vehicle within `r` of where it stopped for STOP_S or more.
         let mut stops_at = vec![];
+        let mut stop_epochs = vec![];
         let mut i = 0;
         while i < m {
             let sig = ep[i].1.sigma_e_m.hypot(ep[i].1.sigma_n_m);
@@ -144,6 +164,7 @@ impl Path {
                 e[i..j].fill(ce);
                 n[i..j].fill(cn);
                 stops_at.push(i);
+                stop_epochs.push((ep[i].0, ep[j - 1].0 + 1));
                 i = j;
             } else {
                 i += 1;
@@ -170,7 +191,7 @@ impl Path {
             }
         }
         let stops = stops_at.iter().map(|&i| d[i]).collect();
-        Path { index: ep.iter().map(|(i, _)| *i).collect(), d, e, n, t, stops, gaps }
+        Path { index: ep.iter().map(|(i, _)| *i).collect(), d, e, n, t, stops, gaps, stop_epochs }
     }
 
     /// Index of the first point at or beyond distance `s`.
@@ -281,6 +302,42 @@ fn turn_regions(path: &Path, grid: &Grid, w: f64, h: f64) -> Vec<Region> {
             Some(last) if r.from_m <= last.to_m => last.to_m = r.to_m,
             _ => out.push(r),
         }
+    }
+    // The bends and the slow driving that lead into and out of a manoeuvre (the
+    // gentler start of a turn into a yard, a roundabout's entry) are part of it: grow
+    // each stretch while the track bends tighter than R_TIGHT_M or, where there are
+    // times, is driven at less than half the drive's median speed; at most MAX_GROW_M
+    // either way.
+    let half = (h.max(10.0) / GRID_M).round() as usize;
+    let limit = 2.0 * half as f64 * GRID_M / R_TIGHT_M;
+    let speed = |j: usize| {
+        let (a, b) = (j.saturating_sub(half), (j + half).min(grid.len() - 1));
+        let dt = grid.t[b] - grid.t[a];
+        if timed && dt > 0.0 {
+            (b - a) as f64 * GRID_M / dt
+        } else {
+            f64::NAN
+        }
+    };
+    let mut speeds: Vec<f64> =
+        (0..grid.len()).step_by(half.max(1)).map(speed).filter(|v| v.is_finite()).collect();
+    let slow_below = 0.5 * median(&mut speeds).unwrap_or(f64::NAN);
+    let tight = |j: usize| {
+        let bends = j >= half && j + half < grid.len() && grid.turn(j - half, j + half).abs() > limit;
+        bends || speed(j) < slow_below
+    };
+    let cells = (MAX_GROW_M / GRID_M) as usize;
+    for r in &mut out {
+        let (mut a, mut b) = (grid.at(r.from_m), grid.at(r.to_m));
+        let (a0, b0) = (a, b);
+        while a > 0 && a0 - a < cells && tight(a) {
+            a -= 1;
+        }
+        while b + 1 < grid.len() && b - b0 < cells && tight(b) {
+            b += 1;
+        }
+        r.from_m = r.from_m.min(a as f64 * GRID_M);
+        r.to_m = r.to_m.max(b as f64 * GRID_M);
     }
     out
 }
@@ -403,9 +460,12 @@ fn assemble(trajectory: &Trajectory, path: &Path, grid: &Grid, regions: &[Region
         let total_turn: f64 =
             (ga..gb).step_by(stride).map(|j| grid.turn(j, (j + stride).min(gb)).abs()).sum();
         let length_m = r.to_m - r.from_m;
-        // A reversal is a U-turn even where positions stopped during it (a GNSS
-        // outage, a receiver that drops standing epochs).
-        let kind = if turn.abs() > 135f64.to_radians() && !(r.gap && length_m > 300.0) {
+        // A long slow wander is off the road network whichever way it leaves; a
+        // reversal is a U-turn even where positions stopped during it (a GNSS outage,
+        // a receiver that drops standing epochs).
+        let kind = if !r.gap && length_m > OFF_ROAD_M && slow(grid, ga, gb) {
+            ConnectorKind::OffRoad
+        } else if turn.abs() > 135f64.to_radians() && !(r.gap && length_m > OFF_ROAD_M) {
             ConnectorKind::UTurn
         } else if r.gap {
             ConnectorKind::Gap
@@ -413,8 +473,6 @@ fn assemble(trajectory: &Trajectory, path: &Path, grid: &Grid, regions: &[Region
             ConnectorKind::Stop
         } else if total_turn - turn.abs() > ROUNDABOUT_EXCESS_DEG.to_radians() {
             ConnectorKind::Roundabout
-        } else if length_m > 300.0 && slow(grid, ga, gb) {
-            ConnectorKind::OffRoad
         } else {
             ConnectorKind::JunctionTurn
         };

@@ -87,8 +87,9 @@ fn end_curvatures(chain: &Chain, k: usize, x_kappa: f64, cz: &SMatrix<f64, NZ, N
 /// The simplifications the significance tests allow, least significant first.
 ///
 /// Pieces shorter than `min_element_m` are left alone (model selection removes
-/// them; their curvature is never significant), and an arc next to another arc
-/// stays curved: a tangent between two curves is no simpler design.
+/// them; their curvature is never significant) unless they are curves between two
+/// tangents, which become tangents; an arc next to another arc stays curved: a
+/// tangent between two curves is no simpler design.
 fn demotions(chain: &Chain, cov: &[SMatrix<f64, NZ, NZ>], scale: f64, min_element_m: f64) -> Vec<Demotion> {
     let xs = chain.clone().propagate();
     let ends: Vec<[f64; 5]> = (0..chain.pieces.len())
@@ -104,6 +105,16 @@ fn demotions(chain: &Chain, cov: &[SMatrix<f64, NZ, NZ>], scale: f64, min_elemen
     for (k, p) in chain.pieces.iter().enumerate() {
         let [k0, k1, v0, v1, c01] = ends[k];
         if p.length_m < min_element_m {
+            // Shorter than any element the data resolve and between two tangents (a
+            // 0.3 m arc holding a 0.006° kink once survived with a σ of 0): a tangent,
+            // if the refit allows it.
+            let line = |k: Option<usize>| {
+                k.and_then(|k| chain.pieces.get(k)).is_none_or(|p| p.kind == ElementKind::Line)
+            };
+            if p.kind != ElementKind::Line && line(k.checked_sub(1)) && line(Some(k + 1)) {
+                let piece = Piece { kind: ElementKind::Line, length_m: p.length_m, kappa: 0.0 };
+                out.push(Demotion { first: k, count: 1, piece, z: 0.0 });
+            }
             continue;
         }
         match p.kind {

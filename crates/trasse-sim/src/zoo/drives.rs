@@ -136,6 +136,35 @@ impl MultiPassDrive {
         d
     }
 
+    /// The drive standing still for `seconds` at sample `at` (10 Hz samples of its
+    /// position with 2 cm of white jitter, times after it shifted): a stop at a traffic
+    /// light, say; the pass or manoeuvre holding `at` holds the stop.
+    pub fn with_stop(&self, at: usize, seconds: f64, seed: u64) -> MultiPassDrive {
+        let mut rng = stream(seed, "multi-pass-stop");
+        let n = (seconds * RATE_HZ).round() as usize;
+        let mut d = self.clone();
+        let (e, nn, h) = (d.easting_m[at], d.northing_m[at], d.height_m[at]);
+        for v in d.time_s[at + 1..].iter_mut() {
+            *v += seconds;
+        }
+        let t0 = d.time_s[at];
+        for k in 1..=n {
+            let i = at + k;
+            d.time_s.insert(i, t0 + k as f64 / RATE_HZ);
+            d.easting_m.insert(i, e + 0.02 * super::normal(&mut rng));
+            d.northing_m.insert(i, nn + 0.02 * super::normal(&mut rng));
+            d.height_m.insert(i, h);
+        }
+        let shift = |i: usize| if i > at { i + n } else { i };
+        for p in &mut d.passes {
+            p.samples = (shift(p.samples.0), shift(p.samples.1));
+        }
+        for c in &mut d.connectors {
+            c.samples = (shift(c.samples.0), shift(c.samples.1));
+        }
+        d
+    }
+
     /// The samples `keep` says, with the passes' and connectors' ranges mapped.
     fn keep(&self, keep: impl Fn(usize) -> bool) -> MultiPassDrive {
         let n = self.time_s.len();
@@ -368,6 +397,53 @@ pub fn there_and_back(seed: u64) -> MultiPassDrive {
         Leg::Road { road: 0, from_m: end, to_m: 0.0, lane_m: -RIGHT_LANE_M },
     ];
     drive("there-and-back", vec![base], &legs, speed, &mut rng)
+}
+
+/// A road driven out, then into a yard beside its end (a slow 400 m of turns about a
+/// 60 m square, a minute parked in the middle of it), and back along the road in the
+/// other lane.
+pub fn yard_visit(seed: u64) -> MultiPassDrive {
+    let mut rng = stream(seed, "yard-visit");
+    let mut specs = vec![line(400.0)];
+    specs.extend(curve(80.0, 200.0, 500.0));
+    specs.push(line(300.0));
+    let base = chain_track("yard-visit", 120.0, &specs).alignment;
+    let end = base.sta_end_m();
+    let p = base.pose_at(end);
+    let back = Pose::new(p.easting_m, p.northing_m, p.heading_rad + std::f64::consts::PI);
+    // Waypoints of the yard in the road's frame at its end: (ahead, left) m, heading.
+    let at = |ahead: f64, left: f64, turn_deg: f64| {
+        let (te, tn) = trasse_core::angle::azimuth_to_unit(p.heading_rad);
+        Pose::new(
+            p.easting_m + ahead * te - left * tn,
+            p.northing_m + ahead * tn + left * te,
+            p.heading_rad - turn_deg.to_radians(),
+        )
+    };
+    let stops = [
+        beside(p, RIGHT_LANE_M),
+        at(40.0, -30.0, -90.0),
+        at(80.0, -60.0, 0.0),
+        at(110.0, -20.0, 90.0),
+        at(70.0, 10.0, 180.0),
+        at(30.0, -40.0, 90.0),
+        at(60.0, -20.0, 0.0),
+        beside(back, RIGHT_LANE_M),
+    ];
+    let mut yard = vec![];
+    for w in stops.windows(2) {
+        let part = hermite(w[0], w[1], 40.0);
+        yard.extend(if yard.is_empty() { &part[..] } else { &part[1..] });
+    }
+    let speed = rng.random_range(12.0..18.0);
+    let legs = [
+        Leg::Road { road: 0, from_m: 0.0, to_m: end, lane_m: RIGHT_LANE_M },
+        Leg::Free { kind: ConnectorKind::OffRoad, points: yard },
+        Leg::Road { road: 0, from_m: end, to_m: 0.0, lane_m: -RIGHT_LANE_M },
+    ];
+    let d = drive("yard-visit", vec![base], &legs, speed, &mut rng);
+    let (a, b) = d.connectors[0].samples;
+    d.with_stop((a + b) / 2, 60.0, seed)
 }
 
 /// Three roads: the first turns right onto the second at a junction (R 15 m), the
