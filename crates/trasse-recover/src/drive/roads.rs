@@ -176,39 +176,7 @@ pub(crate) struct Projected {
 }
 
 /// Projects the pass's epochs onto `chain`, keeping those whose foot lies inside it.
-/// `chain` with tangents of `by_m` before its start and after its end: other passes
-/// that drive a road beyond its longest pass are projected onto those.
-pub(crate) fn extended(chain: &Alignment, by_m: f64) -> Alignment {
-    use trasse_core::alignment::ElementSpec;
-    let first = chain.elements[0].start;
-    let (te, tn) = trasse_core::angle::azimuth_to_unit(first.heading_rad);
-    let start = Pose::new(first.easting_m - by_m * te, first.northing_m - by_m * tn, first.heading_rad);
-    let mut specs = vec![ElementSpec::Line { length_m: by_m }];
-    specs.extend(chain.elements.iter().map(|e| match e.kind {
-        trasse_core::ElementKind::Line => ElementSpec::Line { length_m: e.length_m },
-        trasse_core::ElementKind::Arc => {
-            ElementSpec::Arc { length_m: e.length_m, curvature_per_m: e.curvature_start_per_m }
-        }
-        trasse_core::ElementKind::Clothoid => ElementSpec::Clothoid {
-            length_m: e.length_m,
-            curvature_start_per_m: e.curvature_start_per_m,
-            curvature_end_per_m: e.curvature_end_per_m,
-        },
-    }));
-    specs.push(ElementSpec::Line { length_m: by_m });
-    Alignment::from_chain(chain.name.clone(), start, chain.sta_start_m - by_m, &specs)
-        .unwrap_or_else(|_| chain.clone())
-}
-
-/// Projects the pass's epochs onto `chain`, keeping those whose foot lies inside it;
-/// the lane offset and its σ come from those whose station lies in `core_m` (the
-/// chain's own stretch, when `chain` is [`extended`]).
-pub(crate) fn project(
-    traj: &Trajectory,
-    range: (usize, usize),
-    chain: &Alignment,
-    core_m: (f64, f64),
-) -> Projected {
+pub(crate) fn project(traj: &Trajectory, range: (usize, usize), chain: &Alignment) -> Projected {
     let projector = Projector::new(chain);
     let mut points: Vec<(f64, f64, TrajectoryEpoch)> = traj.epochs[range.0..range.1]
         .iter()
@@ -224,15 +192,14 @@ pub(crate) fn project(
     let mean = |s: &[(f64, f64, TrajectoryEpoch)]| s.iter().map(|x| x.0).sum::<f64>() / s.len().max(1) as f64;
     let forward = mean(&points[points.len() - k..]) >= mean(&points[..k]);
     points.sort_by(|a, b| a.0.total_cmp(&b.0));
-    let in_core = |p: &&(f64, f64, TrajectoryEpoch)| p.0 >= core_m.0 && p.0 <= core_m.1;
-    let mut offsets: Vec<f64> = points.iter().filter(in_core).map(|p| p.1).collect();
+    let mut offsets: Vec<f64> = points.iter().map(|p| p.1).collect();
     let offset_m = if offsets.is_empty() {
         0.0
     } else {
         let mid = offsets.len() / 2;
         *offsets.select_nth_unstable_by(mid, |a, b| a.total_cmp(b)).1
     };
-    let resid: Vec<f64> = points.iter().filter(in_core).map(|p| p.1 - offset_m).collect();
+    let resid: Vec<f64> = points.iter().map(|p| p.1 - offset_m).collect();
     let n = resid.len().max(1) as f64;
     let var = resid.iter().map(|r| r * r).sum::<f64>() / n;
     let tau = crate::autocorr::integrated_autocorrelation_time(&resid);
