@@ -99,6 +99,14 @@ pub struct DriveLayout {
     pub connectors: Vec<Connector>,
 }
 
+impl DriveLayout {
+    /// Whether the drive was split: more than one pass, or a connector (a drive that
+    /// is one road driven once has neither, and outputs say nothing of passes).
+    pub fn is_split(&self) -> bool {
+        self.passes.len() > 1 || !self.connectors.is_empty()
+    }
+}
+
 /// `(f64, f64)` pairs with `NaN` as `null` in JSON.
 mod pair_nan {
     use serde::{Deserialize, Deserializer, Serialize, Serializer};

@@ -94,7 +94,7 @@ pub struct LandXmlExporter;
 /// is and how many passes in which directions made it (empty for one road driven once).
 fn road_description(input: &ExportInput<'_>, r: usize) -> String {
     let Some(layout) = input.layout else { return String::new() };
-    if layout.passes.len() <= 1 {
+    if !layout.is_split() {
         return String::new();
     }
     let passes: Vec<_> = layout.passes.iter().filter(|p| p.road == r).collect();

@@ -80,7 +80,7 @@ fn table(class: &str, headings: &[&str], rows: &[(String, Vec<String>)]) -> Stri
 /// The drive's passes (road, direction, lane offset and its σ, stations, times) and
 /// connectors, for a drive of more than one pass (`None` otherwise).
 pub fn passes_table(layout: &trasse_core::passes::DriveLayout, alignments: &[Alignment]) -> Option<String> {
-    if layout.passes.len() <= 1 && layout.connectors.is_empty() {
+    if !layout.is_split() {
         return None;
     }
     let finite = |v: f64| v.is_finite().then_some(v);

@@ -18,6 +18,7 @@ mod split;
 
 use crate::{recover, RecoverOptions, Recovery};
 use rayon::prelude::*;
+use trasse_core::alignment::compare::Projector;
 use trasse_core::passes::{Connector, DriveLayout, Pass};
 use trasse_core::{Error, Result, Trajectory};
 
@@ -35,14 +36,18 @@ pub enum PassesMode {
 }
 
 impl PassesMode {
-    /// Parses `merged`, `separate` or `whole`.
-    pub fn parse(text: &str) -> Option<PassesMode> {
-        match text {
-            "merged" => Some(PassesMode::Merged),
-            "separate" => Some(PassesMode::Separate),
-            "whole" => Some(PassesMode::Whole),
-            _ => None,
+    /// `merged`, `separate` or `whole` (the CLI's `--passes` names).
+    pub fn as_str(self) -> &'static str {
+        match self {
+            PassesMode::Merged => "merged",
+            PassesMode::Separate => "separate",
+            PassesMode::Whole => "whole",
         }
+    }
+
+    /// Parses [`as_str`](Self::as_str) names.
+    pub fn parse(text: &str) -> Option<PassesMode> {
+        [PassesMode::Merged, PassesMode::Separate, PassesMode::Whole].into_iter().find(|m| m.as_str() == text)
     }
 }
 
@@ -238,8 +243,9 @@ fn road(
         // Alternation of the joint fit: offsets given the first pass's chain, then
         // the chain given the offsets.
         let start = recover(&first, options)?;
+        let projector = Projector::new(&start.alignment);
         let projected: Vec<roads::Projected> =
-            members.iter().map(|&(p, _)| roads::project(trajectory, ranges[p], &start.alignment)).collect();
+            members.iter().map(|&(p, _)| roads::project(trajectory, ranges[p], &projector)).collect();
         let offsets: Vec<f64> = projected.iter().map(|p| p.offset_m).collect();
         let centre = roads::lane_centre(&offsets);
         log::debug!(
@@ -273,10 +279,11 @@ fn road(
         }
         recover(&merged, options)?
     };
+    let projector = Projector::new(&rec.alignment);
     let passes = members
         .iter()
         .map(|&(p, _)| {
-            let on = roads::project(trajectory, ranges[p], &rec.alignment);
+            let on = roads::project(trajectory, ranges[p], &projector);
             let stations =
                 (on.points.first().map_or(f64::NAN, |x| x.0), on.points.last().map_or(f64::NAN, |x| x.0));
             let single = members.len() == 1;
@@ -303,10 +310,10 @@ fn spacing_m(t: &Trajectory) -> f64 {
         .map(|w| (w[1].easting_m - w[0].easting_m).hypot(w[1].northing_m - w[0].northing_m))
         .filter(|s| s.is_finite() && *s > 0.0)
         .collect();
-    if steps.is_empty() {
-        return 1.0;
-    }
-    let mid = steps.len() / 2;
-    steps.select_nth_unstable_by(mid, |a, b| a.total_cmp(b));
-    steps[mid].max(0.2)
+    median(&mut steps).map_or(1.0, |m| m.max(0.2))
+}
+
+/// [`crate::segment::median`] (reordering `v`), `None` for no values.
+fn median(v: &mut [f64]) -> Option<f64> {
+    (!v.is_empty()).then(|| crate::segment::median(v))
 }

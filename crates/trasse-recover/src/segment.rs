@@ -242,7 +242,8 @@ pub fn local_noise_sigma(y: &[f64], half: usize, floor: f64, lag: usize) -> Vec<
         .collect()
 }
 
-fn median(v: &mut [f64]) -> f64 {
+/// The median of `v` (reordering it), the upper one of an even count; `v` not empty.
+pub(crate) fn median(v: &mut [f64]) -> f64 {
     let mid = v.len() / 2;
     let (_, m, _) = v.select_nth_unstable_by(mid, |a, b| a.total_cmp(b));
     *m

@@ -62,17 +62,8 @@ impl Settings {
         // Always present: drives a batch wrote before heights had a datum (ellipsoidal)
         // are redone rather than skipped into a database of mixed datums.
         m.insert("heights".into(), self.heights.map_or("auto".into(), |h| h.as_str().to_string()));
-        m.insert("passes".into(), passes_name(self.passes).into());
+        m.insert("passes".into(), self.passes.as_str().into());
         m
-    }
-}
-
-/// The `--passes` name of a mode.
-pub fn passes_name(mode: PassesMode) -> &'static str {
-    match mode {
-        PassesMode::Merged => "merged",
-        PassesMode::Separate => "separate",
-        PassesMode::Whole => "whole",
     }
 }
 

@@ -64,7 +64,7 @@ pub fn readme_text(p: &Processed, files: &[String]) -> String {
          curve in m per % of grade change; times GPS seconds of week (GPS week in the GeoPackage).\n",
     );
     o.push_str("\nStations: metres along the alignment from its staStart in the drive direction.\n");
-    if p.layout.passes.len() > 1 || !p.layout.connectors.is_empty() {
+    if p.layout.is_split() {
         let _ = writeln!(
             o,
             "\nRoads and passes: the drive was split at its manoeuvres into {} passes over {} road(s) \

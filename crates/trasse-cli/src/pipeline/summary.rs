@@ -304,7 +304,7 @@ pub fn connector_counts(layout: &trasse_core::passes::DriveLayout) -> String {
 /// `3 roads (4 passes; connectors: 2 u_turn, 1 junction_turn), ` for a drive of more
 /// than one pass; empty for one road driven once.
 pub fn layout_phrase(layout: &trasse_core::passes::DriveLayout, roads: usize) -> String {
-    if layout.passes.len() <= 1 && layout.connectors.is_empty() {
+    if !layout.is_split() {
         return String::new();
     }
     format!(

@@ -50,6 +50,21 @@ pub enum ElementSpec {
 }
 
 impl ElementSpec {
+    /// The spec of an element (its kind, length and curvatures; not its start pose).
+    pub fn of(e: &Element) -> ElementSpec {
+        match e.kind {
+            ElementKind::Line => ElementSpec::Line { length_m: e.length_m },
+            ElementKind::Arc => {
+                ElementSpec::Arc { length_m: e.length_m, curvature_per_m: e.curvature_start_per_m }
+            }
+            ElementKind::Clothoid => ElementSpec::Clothoid {
+                length_m: e.length_m,
+                curvature_start_per_m: e.curvature_start_per_m,
+                curvature_end_per_m: e.curvature_end_per_m,
+            },
+        }
+    }
+
     /// The element this spec describes, starting at `start`.
     pub fn build(self, start: Pose) -> Result<Element> {
         match self {

@@ -175,9 +175,9 @@ pub(crate) struct Projected {
     pub forward: bool,
 }
 
-/// Projects the pass's epochs onto `chain`, keeping those whose foot lies inside it.
-pub(crate) fn project(traj: &Trajectory, range: (usize, usize), chain: &Alignment) -> Projected {
-    let projector = Projector::new(chain);
+/// Projects the pass's epochs onto the chain of `projector`, keeping those whose foot
+/// lies inside it.
+pub(crate) fn project(traj: &Trajectory, range: (usize, usize), projector: &Projector<'_>) -> Projected {
     let mut points: Vec<(f64, f64, TrajectoryEpoch)> = traj.epochs[range.0..range.1]
         .iter()
         .filter(|x| x.easting_m.is_finite() && x.northing_m.is_finite())
@@ -193,12 +193,7 @@ pub(crate) fn project(traj: &Trajectory, range: (usize, usize), chain: &Alignmen
     let forward = mean(&points[points.len() - k..]) >= mean(&points[..k]);
     points.sort_by(|a, b| a.0.total_cmp(&b.0));
     let mut offsets: Vec<f64> = points.iter().map(|p| p.1).collect();
-    let offset_m = if offsets.is_empty() {
-        0.0
-    } else {
-        let mid = offsets.len() / 2;
-        *offsets.select_nth_unstable_by(mid, |a, b| a.total_cmp(b)).1
-    };
+    let offset_m = super::median(&mut offsets).unwrap_or(0.0);
     let resid: Vec<f64> = points.iter().map(|p| p.1 - offset_m).collect();
     let n = resid.len().max(1) as f64;
     let var = resid.iter().map(|r| r * r).sum::<f64>() / n;

@@ -22,6 +22,7 @@
 //! The stops are returned too: recovery gives them speed 0 where the trajectory has no
 //! speed, so that each is one point to it whatever its jitter.
 
+use super::median;
 use trasse_core::angle::{azimuth_of, wrap_pi};
 use trasse_core::passes::ConnectorKind;
 use trasse_core::Trajectory;
@@ -104,6 +105,8 @@ struct Path {
     t: Vec<f64>,
     /// Distance of each stop, m (a stop is one point of the path).
     stops: Vec<f64>,
+    /// Median step between consecutive distinct points, m.
+    spacing_m: f64,
     /// Distances at which a gap lies (between the point before and after).
     gaps: Vec<(f64, f64)>,
     /// Epoch ranges of the stops.
@@ -191,7 +194,17 @@ impl Path {
             }
         }
         let stops = stops_at.iter().map(|&i| d[i]).collect();
-        Path { index: ep.iter().map(|(i, _)| *i).collect(), d, e, n, t, stops, gaps, stop_epochs }
+        Path {
+            index: ep.iter().map(|(i, _)| *i).collect(),
+            d,
+            e,
+            n,
+            t,
+            stops,
+            spacing_m: spacing,
+            gaps,
+            stop_epochs,
+        }
     }
 
     /// Index of the first point at or beyond distance `s`.
@@ -203,8 +216,6 @@ impl Path {
 /// Half-length of the heading chords, m: see the module docs.
 fn chord_m(path: &Path) -> f64 {
     let m = path.e.len();
-    let mut steps: Vec<f64> = path.d.windows(2).map(|w| w[1] - w[0]).filter(|s| *s > 0.0).collect();
-    let spacing = median(&mut steps).unwrap_or(1.0);
     // Roughness: σ per axis of white noise from second differences (E|Δ²p|² = 12σ²
     // over both axes), robustly from their median (|Δ²p|² is σ²·χ²₂·6, median 6·1.386σ²).
     let mut dd: Vec<f64> = (1..m.saturating_sub(1))
@@ -216,16 +227,7 @@ fn chord_m(path: &Path) -> f64 {
         })
         .collect();
     let rough = median(&mut dd).map_or(0.0, |v| (v / (6.0 * std::f64::consts::LN_2 * 2.0)).sqrt());
-    5.0_f64.max(spacing).max(6.0 * rough)
-}
-
-fn median(v: &mut [f64]) -> Option<f64> {
-    if v.is_empty() {
-        return None;
-    }
-    let mid = v.len() / 2;
-    v.select_nth_unstable_by(mid, |a, b| a.total_cmp(b));
-    Some(v[mid])
+    5.0_f64.max(path.spacing_m).max(6.0 * rough)
 }
 
 /// Positions, times and chord headings on a regular distance grid.

@@ -214,40 +214,35 @@ fn beside(p: Pose, lane_m: f64) -> Pose {
     )
 }
 
-/// The alignment `offset_m` to the left of `a` (negative: right), as a chain: lines
-/// stay lines, arcs of curvature κ become arcs of κ/(1 − oκ) over (1 − oκ) of their
-/// length, clothoids clothoids between the offset end curvatures with the same
-/// deflection (the offset of a clothoid is no clothoid: the lines after a curve lie a
-/// few centimetres off; [`four_roads_track`]'s lanes are made exact).
+/// The alignment `offset_m` to the left of `a` (negative: right), as a chain of each
+/// element's `offset_spec` (the offset of a clothoid is no clothoid: the lines after
+/// a curve lie a few centimetres off; [`four_roads_track`]'s lanes are made exact).
 pub fn offset_alignment(a: &Alignment, offset_m: f64) -> Alignment {
-    let o = offset_m;
-    let specs: Vec<ElementSpec> = a
-        .elements
-        .iter()
-        .map(|e| {
-            let (k0, k1) = (e.curvature_start_per_m, e.curvature_end_per_m);
-            match e.kind {
-                trasse_core::ElementKind::Line => line(e.length_m),
-                trasse_core::ElementKind::Arc => arc(e.length_m * (1.0 - o * k0), k0 / (1.0 - o * k0)),
-                trasse_core::ElementKind::Clothoid => offset_clothoid(e.length_m, k0, k1, o),
-            }
-        })
-        .collect();
-    let start = beside(a.elements[0].start, o);
+    let specs: Vec<ElementSpec> =
+        a.elements.iter().map(|e| offset_spec(&ElementSpec::of(e), offset_m)).collect();
+    let start = beside(a.elements[0].start, offset_m);
     Alignment::from_chain(a.name.clone(), start, a.sta_start_m, &specs).expect("a valid offset chain")
 }
 
-/// The clothoid `offset_m` beside one of `length_m` from `k0` to `k1`: the offset end
-/// curvatures κ/(1 − oκ), over the length that keeps its deflection (the heading
-/// change of the offset curve is the road's).
-fn offset_clothoid(length_m: f64, k0: f64, k1: f64, offset_m: f64) -> ElementSpec {
-    let (a, b) = (k0 / (1.0 - offset_m * k0), k1 / (1.0 - offset_m * k1));
-    let length = if (a + b).abs() > 1e-12 {
-        length_m * (k0 + k1) / (a + b)
-    } else {
-        length_m * (1.0 - offset_m * (k0 + k1) / 2.0)
-    };
-    clothoid(length, a, b)
+/// The element `offset_m` beside `s` (left positive): a line stays a line, an arc of
+/// curvature κ becomes one of κ/(1 − oκ) over (1 − oκ) of its length, a clothoid one
+/// between the offset end curvatures over the length that keeps its deflection (the
+/// heading change of the offset curve is the road's).
+fn offset_spec(s: &ElementSpec, offset_m: f64) -> ElementSpec {
+    let o = offset_m;
+    match *s {
+        ElementSpec::Line { length_m } => line(length_m),
+        ElementSpec::Arc { length_m, curvature_per_m: k } => arc(length_m * (1.0 - o * k), k / (1.0 - o * k)),
+        ElementSpec::Clothoid { length_m, curvature_start_per_m: k0, curvature_end_per_m: k1 } => {
+            let (a, b) = (k0 / (1.0 - o * k0), k1 / (1.0 - o * k1));
+            let length = if (a + b).abs() > 1e-12 {
+                length_m * (k0 + k1) / (a + b)
+            } else {
+                length_m * (1.0 - o * (k0 + k1) / 2.0)
+            };
+            clothoid(length, a, b)
+        }
+    }
 }
 
 /// Points 0.5 m apart along the cubic Hermite curve from `a` to `b` with tangents of
@@ -579,20 +574,13 @@ pub fn four_roads_ten_passes(seed: u64) -> MultiPassDrive {
 }
 
 /// The specs of the lane `offset_m` left of the road `specs` from `start` (negative:
-/// right), parallel to it to the millimetre: arcs of curvature κ become arcs of
-/// κ/(1 − oκ) over (1 − oκ) of their length, clothoids clothoids between the offset end
-/// curvatures — and since the offset of a clothoid is no clothoid, the line before each
-/// curve is lengthened or shortened until the lane's tangent after the curve lies
-/// exactly `offset_m` from the road's (the last line ends beside the road's end).
+/// right), parallel to it to the millimetre: each element's `offset_spec`, and since
+/// the offset of a clothoid is no clothoid, the line before each curve lengthened or
+/// shortened until the lane's tangent after the curve lies exactly `offset_m` from the
+/// road's (the last line ends beside the road's end).
 fn lane_specs(start: Pose, specs: &[ElementSpec], offset_m: f64) -> Vec<ElementSpec> {
     let o = offset_m;
-    let offset = |s: &ElementSpec| match *s {
-        ElementSpec::Line { length_m } => line(length_m),
-        ElementSpec::Arc { length_m, curvature_per_m: k } => arc(length_m * (1.0 - o * k), k / (1.0 - o * k)),
-        ElementSpec::Clothoid { length_m, curvature_start_per_m: k0, curvature_end_per_m: k1 } => {
-            offset_clothoid(length_m, k0, k1, o)
-        }
-    };
+    let offset = |s: &ElementSpec| offset_spec(s, o);
     let centre = Alignment::from_chain("centre", start, 0.0, specs).expect("a valid chain");
     let ends: Vec<Pose> = centre.elements.iter().map(|e| e.end()).collect();
     let end_of = |from: Pose, part: &[ElementSpec]| {
@@ -669,7 +657,7 @@ fn teardrop() -> [ElementSpec; 3] {
 /// One continuous track for the van simulator of 10 passes over 4 roads (the bench of
 /// issue 17 through `convert`): four roads of `road_m` (lines of 300–900 m between
 /// curves of R 400–1500 m) leave a junction in four directions; each is driven out in
-/// the right-hand lane, turned round with a U-turn ([`teardrop`]), driven back, and a
+/// the right-hand lane, turned round with a U-turn (`teardrop`), driven back, and a
 /// right turn (R 15 m) at the junction leads onto the next; the fourth road is driven
 /// out and back twice. Returns the track and the roads' centre lines.
 pub fn four_roads_track(seed: u64, road_m: f64) -> (Alignment, Vec<Alignment>) {
