@@ -91,6 +91,35 @@ fn there_and_back_converts_to_one_road_with_its_lanes_and_the_u_turn() {
     let kind: String = db.query_row("SELECT kind FROM connectors", [], |r| r.get(0)).unwrap();
     assert_eq!(kind, "u_turn");
 
+    // GDF and ADAS: the road was driven both ways, so its radii come once per direction
+    // of travel, the way back with the other sign; the geometry type once, for both.
+    let gdf = std::fs::read_to_string(out_dir.join(format!("{id}.gdf.csv"))).unwrap();
+    let radii = |direction: &str| -> Vec<f64> {
+        gdf.lines()
+            .map(|l| l.split(',').collect::<Vec<_>>())
+            .filter(|f| f[1] == "RA" && f[8] == direction)
+            .map(|f| f[2].parse().unwrap())
+            .collect()
+    };
+    let (there, driven_back) = (radii("positive"), radii("negative"));
+    assert_eq!(there.len(), arcs.len(), "{gdf}");
+    assert_eq!(driven_back, there.iter().map(|r| -r).collect::<Vec<_>>());
+    let types = gdf.lines().filter(|l| l.split(',').nth(1) == Some("GT"));
+    assert!(
+        types.clone().count() == back[0].elements.len() && types.clone().all(|l| l.contains(",both,")),
+        "{gdf}"
+    );
+    let adas = std::fs::read_to_string(out_dir.join(format!("{id}.adas.csv"))).unwrap();
+    let per_direction = |d: &str| adas.lines().filter(|l| l.ends_with(&format!(",{d}"))).count();
+    assert!(
+        per_direction("positive") > 100 && per_direction("positive") == per_direction("negative"),
+        "{adas:.400}"
+    );
+    let gpkg_back: i64 = db
+        .query_row("SELECT count(*) FROM adas_profile WHERE direction = 'negative'", [], |r| r.get(0))
+        .unwrap();
+    assert_eq!(gpkg_back as usize, per_direction("negative"));
+
     // `recover` of the same trajectory as a plain CSV does what convert did.
     let csv = tmp.path().join("t.csv");
     let geo = trasse(&["georef", d, "--out", csv.to_str().unwrap(), "--source", "reference"]);
@@ -152,6 +181,51 @@ fn fused_passes_are_found_whatever_the_fusion() {
         summary["connectors"].as_array().unwrap().iter().map(|c| c["kind"].as_str().unwrap()).collect();
     assert_eq!(kinds, ["u_turn"], "{summary}");
     assert_eq!(summary["passes"].as_array().unwrap().len(), 2);
+}
+
+/// Three roads round a block (two junction turns, a roundabout, the first road driven
+/// again) as a plain position CSV through `trasse recover`: three alignments, named by
+/// their first passes, the first road of two passes, three connectors; its GDF rows
+/// are for the one direction each road was driven.
+#[test]
+fn recover_of_a_csv_round_a_block_gives_its_three_roads() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = trasse_sim::zoo::drives::round_the_block(1);
+    let csv = tmp.path().join("block.csv");
+    std::fs::write(&csv, d.to_csv()).unwrap();
+    let out_dir = tmp.path().join("out");
+    let out = trasse(&[
+        "recover",
+        csv.to_str().unwrap(),
+        "--out",
+        out_dir.to_str().unwrap(),
+        "--crs",
+        "EPSG:25832",
+        "--format",
+        "gdf",
+    ]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{stderr}");
+    assert!(stderr.contains("3 roads (4 passes; connectors: 2 junction_turn, 1 roundabout)"), "{stderr}");
+    let layout: trasse_core::passes::DriveLayout =
+        serde_json::from_str(&std::fs::read_to_string(out_dir.join("block.passes.json")).unwrap()).unwrap();
+    assert_eq!(layout.passes.iter().map(|p| p.road).collect::<Vec<_>>(), [0, 1, 2, 0]);
+    let xml = out_dir.join("block.xml");
+    let roads = trasse_export_landxml::read_file(&xml).unwrap();
+    let names: Vec<&str> = roads.iter().map(|a| a.name.as_str()).collect();
+    assert_eq!(names, ["block-r1", "block-r2", "block-r3"]);
+    for (k, r) in roads.iter().enumerate() {
+        assert_eq!(r.elements.len(), d.roads[k].elements.len(), "{}: {:?}", r.name, r.elements);
+    }
+    if let Some(xsd) = xsd() {
+        if let Ok(v) = Command::new("xmllint").arg("--noout").arg("--schema").arg(&xsd).arg(&xml).output() {
+            assert!(v.status.success(), "{}", String::from_utf8_lossy(&v.stderr));
+        }
+    }
+    let gdf = std::fs::read_to_string(out_dir.join("block.gdf.csv")).unwrap();
+    let directions: std::collections::BTreeSet<&str> =
+        gdf.lines().skip(1).map(|l| l.split(',').nth(8).unwrap()).collect();
+    assert_eq!(directions.into_iter().collect::<Vec<_>>(), ["both", "positive"], "every road driven one way");
 }
 
 fn xsd() -> Option<PathBuf> {

@@ -21,7 +21,8 @@ pub enum Extent {
     End,
 }
 
-/// Whether a value depends on the direction of travel.
+/// Whether a value depends on the direction of travel (a catalogue entry: `Both` or
+/// `Positive`), and in which direction a row's value holds (any of the three).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Direction {
@@ -29,6 +30,8 @@ pub enum Direction {
     Both,
     /// Measured in the direction of increasing station.
     Positive,
+    /// Measured travelling against the stations (rows only, never a catalogue entry).
+    Negative,
 }
 
 impl Direction {
@@ -37,6 +40,27 @@ impl Direction {
         match self {
             Direction::Both => "both",
             Direction::Positive => "positive",
+            Direction::Negative => "negative",
+        }
+    }
+}
+
+/// How a direction-dependent value reads travelling against the stations.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Reverse {
+    /// The value changes sign (curvature, radius, slope: left becomes right, uphill downhill).
+    Negate,
+    /// The value is an azimuth and turns by 180° (heading).
+    Azimuth,
+}
+
+impl Reverse {
+    /// `value` (in the positive direction) as seen travelling against the stations.
+    pub fn apply(self, value: f64) -> f64 {
+        match self {
+            Reverse::Negate => -value,
+            Reverse::Azimuth => (value + 180.0).rem_euclid(360.0),
         }
     }
 }
@@ -54,8 +78,11 @@ pub struct AttributeCode {
     pub scale: f64,
     /// Over which part of its interval the value holds.
     pub extent: Extent,
-    /// Direction dependence.
+    /// Direction dependence (`Both` or `Positive`).
     pub direction: Direction,
+    /// For a `Positive` entry, how its value reads against the stations.
+    #[serde(default)]
+    pub reverse: Option<Reverse>,
     /// Sign conventions and enumerations.
     #[serde(default)]
     pub note: String,
@@ -87,6 +114,24 @@ pub fn parse_catalogue(text: &str) -> Result<Vec<AttributeCode>, String> {
         }
         if !(a.scale > 0.0 && a.scale.is_finite()) {
             return Err(format!("attribute {}: scale must be positive", a.code));
+        }
+        match (a.direction, a.reverse) {
+            (Direction::Negative, _) => {
+                return Err(format!(
+                    "attribute {}: direction is both or positive (negative is a row's)",
+                    a.code
+                ))
+            }
+            (Direction::Positive, None) => {
+                return Err(format!(
+                    "attribute {}: a positive entry needs reverse = \"negate\" or \"azimuth\"",
+                    a.code
+                ))
+            }
+            (Direction::Both, Some(_)) => {
+                return Err(format!("attribute {}: reverse is for direction = \"positive\" entries", a.code))
+            }
+            _ => {}
         }
         if file.attribute[..i].iter().any(|b| b.code == a.code) {
             return Err(format!("attribute code {} appears twice", a.code));
@@ -126,6 +171,12 @@ mod tests {
         assert_eq!(attribute("EL").unwrap().decimals(), 2);
         assert_eq!(attribute("CS").unwrap().extent, Extent::Start);
         assert_eq!(attribute("HD").unwrap().direction, Direction::Positive);
+        assert_eq!(attribute("HD").unwrap().reverse, Some(Reverse::Azimuth));
+        assert_eq!(attribute("RA").unwrap().reverse, Some(Reverse::Negate));
+        assert_eq!(attribute("EL").unwrap().reverse, None);
+        assert_eq!(Reverse::Azimuth.apply(270.5), 90.5);
+        assert_eq!(Reverse::Azimuth.apply(90.0), 270.0);
+        assert_eq!(Reverse::Negate.apply(-2.5), 2.5);
     }
 
     #[test]
@@ -137,5 +188,13 @@ mod tests {
         assert!(parse_catalogue(&one("RA", 0.0)).unwrap_err().contains("positive"));
         assert!(parse_catalogue(&(one("RA", 1.0) + &one("RA", 1.0))).unwrap_err().contains("twice"));
         assert!(parse_catalogue("[[attribute]]\ncode = 1").is_err());
+        let directed =
+            |direction: &str, reverse: &str| one("RA", 1.0).replace("\"both\"", direction) + reverse;
+        assert!(parse_catalogue(&directed("\"positive\"", "")).unwrap_err().contains("needs reverse"));
+        assert!(parse_catalogue(&directed("\"negative\"", "")).unwrap_err().contains("is a row's"));
+        assert!(parse_catalogue(&directed("\"both\"", "reverse = \"negate\"\n"))
+            .unwrap_err()
+            .contains("for direction"));
+        assert!(parse_catalogue(&directed("\"positive\"", "reverse = \"negate\"\n")).is_ok());
     }
 }

@@ -1,8 +1,8 @@
 //! GDF-style attribute rows: one value per attribute and curvimetric interval along a
 //! road element (ISO 14825 / ISO 20524 style, codes from the project's catalogue).
 
-use crate::catalogue::{attribute, AttributeCode};
-use crate::{road_element_id, true_heading_rad};
+use crate::catalogue::{attribute, AttributeCode, Direction};
+use crate::{road_element_id, travel_directions, true_heading_rad};
 use trasse_core::alignment::VerticalKind;
 use trasse_core::registry::ExportInput;
 use trasse_core::{Alignment, ElementKind, HeightDatum, Result};
@@ -12,9 +12,13 @@ use trasse_core::{Alignment, ElementKind, HeightDatum, Result};
 pub struct GdfRow {
     /// The road element (one per alignment, see [`road_element_id`]).
     pub road_element_id: String,
-    /// The catalogue entry (code, unit, resolution, direction).
+    /// The catalogue entry (code, unit, resolution, direction dependence).
     pub attribute: &'static AttributeCode,
-    /// The value in the entry's unit, rounded to its resolution.
+    /// The direction of travel the value holds in: `Both` for an entry that does not
+    /// depend on it, else `Positive` or `Negative` ([`travel_directions`]).
+    pub direction: Direction,
+    /// The value in the entry's unit, rounded to its resolution, as seen travelling in
+    /// [`direction`](Self::direction).
     pub value: f64,
     /// Start of the interval, m from the road element's start.
     pub pos_from_m: f64,
@@ -33,31 +37,44 @@ pub struct GdfRow {
     pub accuracy: Option<f64>,
 }
 
-/// Builds rows for one road element of length `length_m`.
+/// Builds rows for one road element of length `length_m`, driven in `directions`.
 struct Rows<'a> {
     id: String,
     length_m: f64,
+    directions: Vec<Direction>,
     drive: &'a str,
     out: Vec<GdfRow>,
 }
 
 impl Rows<'_> {
+    /// One row of `value` (in the station direction), or one per direction driven for a
+    /// direction-dependent code; the accuracy is the same either way.
     fn push(&mut self, code: &str, value: f64, from_m: f64, to_m: f64, accuracy: Option<f64>) {
         let attribute = attribute(code).expect("code is in the compiled-in catalogue");
-        let value = (value / attribute.scale).round() * attribute.scale;
-        // −0.0 after rounding prints as "-0.000"; normalise.
-        let value = if value == 0.0 { 0.0 } else { value };
-        self.out.push(GdfRow {
-            road_element_id: self.id.clone(),
-            attribute,
-            value,
-            pos_from_m: from_m,
-            pos_to_m: to_m,
-            rel_from: from_m / self.length_m,
-            rel_to: to_m / self.length_m,
-            source_drive: self.drive.to_string(),
-            accuracy: accuracy.filter(|a| a.is_finite()),
-        });
+        let both = [Direction::Both];
+        let directions =
+            if attribute.direction == Direction::Both { &both[..] } else { &self.directions[..] };
+        for &direction in directions {
+            let value = match (direction, attribute.reverse) {
+                (Direction::Negative, Some(reverse)) => reverse.apply(value),
+                _ => value,
+            };
+            let value = (value / attribute.scale).round() * attribute.scale;
+            // −0.0 after rounding prints as "-0.000"; normalise.
+            let value = if value == 0.0 { 0.0 } else { value };
+            self.out.push(GdfRow {
+                road_element_id: self.id.clone(),
+                attribute,
+                direction,
+                value,
+                pos_from_m: from_m,
+                pos_to_m: to_m,
+                rel_from: from_m / self.length_m,
+                rel_to: to_m / self.length_m,
+                source_drive: self.drive.to_string(),
+                accuracy: accuracy.filter(|a| a.is_finite()),
+            });
+        }
     }
 }
 
@@ -139,8 +156,10 @@ fn vertical_rows(rows: &mut Rows<'_>, a: &Alignment) {
 
 /// The GDF-style rows of every alignment of the drive, in alignment order: per element
 /// geometry type, radius/curvature, clothoid parameter; true headings at the element
-/// boundaries; grades and elevations of the profile when there is one. Needs a CRS
-/// (headings are true azimuths through the meridian convergence).
+/// boundaries; grades and elevations of the profile when there is one. A
+/// direction-dependent value gets a row per direction the road was driven in
+/// ([`travel_directions`]). Needs a CRS (headings are true azimuths through the
+/// meridian convergence).
 pub fn gdf_rows(input: &ExportInput<'_>) -> Result<Vec<GdfRow>> {
     let crs = input.require_crs("GDF-style")?;
     let mut out = Vec::new();
@@ -149,7 +168,13 @@ pub fn gdf_rows(input: &ExportInput<'_>) -> Result<Vec<GdfRow>> {
         if length_m <= 0.0 {
             continue;
         }
-        let mut rows = Rows { id: road_element_id(i, a), length_m, drive: input.drive_id, out: Vec::new() };
+        let mut rows = Rows {
+            id: road_element_id(i, a),
+            length_m,
+            directions: travel_directions(input, i),
+            drive: input.drive_id,
+            out: Vec::new(),
+        };
         horizontal_rows(&mut rows, a, &crs)?;
         vertical_rows(&mut rows, a);
         out.append(&mut rows.out);
@@ -192,7 +217,7 @@ pub fn gdf_csv(rows: &[GdfRow], datum: HeightDatum) -> String {
             r.pos_to_m,
             r.rel_from,
             r.rel_to,
-            a.direction.as_str(),
+            r.direction.as_str(),
             crate::csv_field(&r.source_drive),
             accuracy
         ));

@@ -9,7 +9,10 @@
 //!   5 m (default) with WGS84 position, curvature, true heading, slope and elevation.
 //!
 //! Values are sampled from the *fitted* elements, never the noisy observation. Each
-//! alignment is one road element; its id is its name ([`road_element_id`]).
+//! alignment is one road element; its id is its name ([`road_element_id`]). A road the
+//! drive's layout shows driven against its stations too (the way back of a
+//! there-and-back) gets its direction-dependent values for both directions of travel,
+//! rows marked `positive` and `negative` ([`travel_directions`]).
 //!
 //! The row builders ([`gdf_rows`], [`adas_rows`]) are public so that the GeoPackage
 //! exporter writes the same rows as its `gdf_attributes` and `adas_profile` tables: a
@@ -24,6 +27,7 @@ pub mod catalogue;
 pub mod gdf;
 
 pub use adas::{adas_csv, adas_csv_header, adas_rows, AdasRow, ADAS_CSV_HEADER, DEFAULT_SPACING_M};
+pub use catalogue::Direction;
 pub use gdf::{elevation_unit, gdf_csv, gdf_rows, GdfRow, GDF_CSV_HEADER};
 
 use std::path::Path;
@@ -40,6 +44,20 @@ pub fn road_element_id(index: usize, alignment: &Alignment) -> String {
         format!("alignment_{}", index + 1)
     } else {
         alignment.name.clone()
+    }
+}
+
+/// The directions of travel road `index` was driven in: `Negative` too where a pass of
+/// the drive's layout drove it against its stations, `Positive` where one drove it
+/// along them; a drive without a layout (one road driven once, along its stations) and
+/// a road no pass names are `Positive` alone.
+pub fn travel_directions(input: &ExportInput<'_>, index: usize) -> Vec<Direction> {
+    let passes = input.layout.map(|l| &l.passes[..]).unwrap_or_default();
+    let driven = |forward: bool| passes.iter().any(|p| p.road == index && p.forward == forward);
+    match (driven(true), driven(false)) {
+        (false, true) => vec![Direction::Negative],
+        (true, true) => vec![Direction::Positive, Direction::Negative],
+        _ => vec![Direction::Positive],
     }
 }
 

@@ -74,16 +74,18 @@ fn adas_csv_rows_are_exact() {
         heading_1e3_deg: 359_999,
         slope_1e3_deg: slope,
         elevation_cm: elev,
+        direction: Direction::Positive,
     };
+    let back = AdasRow { direction: Direction::Negative, ..row("d", None, Some(0)) };
     let csv = adas_csv(
-        &[row("a", Some(-12), Some(25_000)), row("b,c", None, None), row("d", None, Some(0))],
+        &[row("a", Some(-12), Some(25_000)), row("b,c", None, None), back],
         trasse_core::HeightDatum::Unknown,
     );
     let expected = format!(
         "{ADAS_CSV_HEADER}\n\
-         a,12.346,48.12345679,-9.00000000,-2000,359999,-12,25000\n\
-         \"b,c\",12.346,48.12345679,-9.00000000,-2000,359999,,\n\
-         d,12.346,48.12345679,-9.00000000,-2000,359999,,0\n"
+         a,12.346,48.12345679,-9.00000000,-2000,359999,-12,25000,positive\n\
+         \"b,c\",12.346,48.12345679,-9.00000000,-2000,359999,,,positive\n\
+         d,12.346,48.12345679,-9.00000000,-2000,359999,,0,negative\n"
     );
     assert_eq!(csv, expected);
 }
@@ -246,4 +248,110 @@ fn helpers() {
     let mut a = north_line();
     a.name = " ".into();
     assert_eq!(road_element_id(2, &a), "alignment_3");
+}
+
+/// A layout of `passes` over road 0 in the given directions.
+fn layout(directions: &[bool]) -> trasse_core::passes::DriveLayout {
+    let pass = |forward: bool| trasse_core::passes::Pass {
+        road: 0,
+        epochs: (0, 1),
+        forward,
+        lane_offset_m: 0.0,
+        lane_offset_sigma_m: f64::NAN,
+        station_m: (100.0, 400.0),
+        time_s: (f64::NAN, f64::NAN),
+    };
+    trasse_core::passes::DriveLayout {
+        passes: directions.iter().map(|&f| pass(f)).collect(),
+        connectors: vec![],
+    }
+}
+
+/// An R 500 m left arc climbing at 2 %.
+fn climbing_arc() -> Alignment {
+    let mut a = arc(1.0 / 500.0);
+    a.profile = Some(Profile::new(vec![pvi(100.0, 200.0, 0.0), pvi(400.0, 206.0, 0.0)]).unwrap());
+    a
+}
+
+#[test]
+fn a_road_driven_both_ways_gets_its_directed_values_for_each_direction() {
+    let a = [climbing_arc()];
+    let there_and_back = layout(&[true, false]);
+    let mut both = input(&a, Some(CRS));
+    both.layout = Some(&there_and_back);
+    let rows = gdf_rows(&both).unwrap();
+    let of = |code: &str, d: Direction| -> Vec<f64> {
+        rows.iter().filter(|r| r.attribute.code == code && r.direction == d).map(|r| r.value).collect()
+    };
+    assert_eq!(of("RA", Direction::Positive), [500.0]);
+    assert_eq!(of("RA", Direction::Negative), [-500.0], "a left arc is a right one driven back");
+    assert_eq!(of("CU", Direction::Negative), [-0.002]);
+    assert_eq!(of("SL", Direction::Positive), [2.0]);
+    assert_eq!(of("SL", Direction::Negative), [-2.0], "uphill one way is downhill the other");
+    let (hd_pos, hd_neg) = (of("HD", Direction::Positive), of("HD", Direction::Negative));
+    assert_eq!(hd_pos.len(), 2);
+    for (p, n) in hd_pos.iter().zip(&hd_neg) {
+        assert!(((n - p).rem_euclid(360.0) - 180.0).abs() < 1.5e-3, "heading {p} one way, {n} the other");
+    }
+    // Values that do not depend on the direction are written once, as `both`.
+    assert_eq!(of("GT", Direction::Both), [2.0]);
+    assert_eq!(of("EL", Direction::Both), [200.0, 206.0]);
+    assert!(of("GT", Direction::Positive).is_empty() && of("GT", Direction::Negative).is_empty());
+    // The σ of a radius is the same in both directions; positions stay from the start.
+    let ra: Vec<&GdfRow> = rows.iter().filter(|r| r.attribute.code == "RA").collect();
+    assert_eq!((ra[0].pos_from_m, ra[0].pos_to_m), (ra[1].pos_from_m, ra[1].pos_to_m));
+    let csv = gdf_csv(&rows, trasse_core::HeightDatum::Unknown);
+    assert!(csv.contains("\narc,RA,-500.000,m,0.000,300.000,0.000000,1.000000,negative,d1,\n"), "{csv}");
+    assert!(csv.contains("\narc,GT,2,,0.000,300.000,0.000000,1.000000,both,d1,\n"), "{csv}");
+
+    let points = adas_rows(&both, 5.0).unwrap();
+    assert_eq!(points.len(), 2 * 61, "each shape point once per direction");
+    let (pos, neg): (Vec<&AdasRow>, Vec<&AdasRow>) =
+        points.iter().partition(|r| r.direction == Direction::Positive);
+    for (p, n) in pos.iter().zip(&neg) {
+        assert_eq!(
+            (p.offset_m, p.lat_deg, p.lon_deg, p.elevation_cm),
+            (n.offset_m, n.lat_deg, n.lon_deg, n.elevation_cm)
+        );
+        assert_eq!((p.curvature_1e6_per_m, n.curvature_1e6_per_m), (2000, -2000));
+        assert_eq!(n.slope_1e3_deg, p.slope_1e3_deg.map(|s| -s));
+        assert_eq!((n.heading_1e3_deg - p.heading_1e3_deg).rem_euclid(360_000), 180_000);
+    }
+    assert!(adas_csv(&points, trasse_core::HeightDatum::Unknown)
+        .lines()
+        .last()
+        .unwrap()
+        .ends_with(",negative"));
+}
+
+#[test]
+fn a_road_driven_one_way_gets_that_direction_alone() {
+    let a = [climbing_arc()];
+    let once = input(&a, Some(CRS));
+    let forward_twice = layout(&[true, true]);
+    let back_only = layout(&[false]);
+    let directions = |l: Option<&trasse_core::passes::DriveLayout>| {
+        let input = ExportInput { layout: l, ..input(&a, Some(CRS)) };
+        let mut d: Vec<Direction> = gdf_rows(&input).unwrap().iter().map(|r| r.direction).collect();
+        d.dedup();
+        d.sort_by_key(|d| d.as_str());
+        d.dedup();
+        let points: Vec<Direction> = adas_rows(&input, 5.0).unwrap().iter().map(|r| r.direction).collect();
+        (d, points.len(), points[0])
+    };
+    assert_eq!(
+        directions(once.layout),
+        (vec![Direction::Both, Direction::Positive], 61, Direction::Positive)
+    );
+    assert_eq!(
+        directions(Some(&forward_twice)),
+        (vec![Direction::Both, Direction::Positive], 61, Direction::Positive)
+    );
+    assert_eq!(
+        directions(Some(&back_only)),
+        (vec![Direction::Both, Direction::Negative], 61, Direction::Negative)
+    );
+    let back = ExportInput { layout: Some(&back_only), ..input(&a, Some(CRS)) };
+    assert_eq!(gdf_rows(&back).unwrap().iter().find(|r| r.attribute.code == "RA").unwrap().value, -500.0);
 }

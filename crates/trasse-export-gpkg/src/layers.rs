@@ -723,7 +723,7 @@ fn gdf_attributes(input: &ExportInput<'_>) -> Result<Table> {
                 Value::real(r.pos_to_m),
                 Value::real(r.rel_from),
                 Value::real(r.rel_to),
-                Value::text(r.attribute.direction.as_str()),
+                Value::text(r.direction.as_str()),
                 Value::text(&r.source_drive),
                 Value::opt_real(r.accuracy),
             ],
@@ -752,21 +752,27 @@ fn adas_profile(input: &ExportInput<'_>) -> Result<Table> {
                 "curvature_1e-6_per_m",
                 Integer,
                 "curvature, 1e-6/m",
-                "Curvature in millionths per metre, positive for a left turn (R 500 m left = 2000)",
+                "Curvature in millionths per metre, positive for a left turn in the direction of travel (R 500 m left = 2000)",
             ),
             (
                 "heading_1e-3_deg",
                 Integer,
                 "heading, 0.001° (true)",
-                "TRUE heading, clockwise from geodetic north, thousandths of a degree [0, 360000)",
+                "TRUE heading of the direction of travel, clockwise from geodetic north, thousandths of a degree [0, 360000)",
             ),
             (
                 "slope_1e-3_deg",
                 Integer,
                 "slope, 0.001°",
-                "Slope angle, thousandths of a degree, positive uphill",
+                "Slope angle, thousandths of a degree, positive uphill in the direction of travel",
             ),
             ("elevation_cm", Integer, "height, cm", "Profile height, cm"),
+            (
+                "direction",
+                Text,
+                "direction",
+                "Direction of travel curvature, heading and slope hold in: positive (along the stations) or negative",
+            ),
         ],
     );
     t.wgs84 = true;
@@ -787,6 +793,7 @@ fn adas_profile(input: &ExportInput<'_>) -> Result<Table> {
                 Value::Integer(r.heading_1e3_deg),
                 int(r.slope_1e3_deg),
                 int(r.elevation_cm),
+                Value::text(r.direction.as_str()),
             ],
         );
     }

@@ -20,6 +20,9 @@ fn main() {
         "loop-once" => drives::loop_once(seed),
         "four-roads-ten-passes" => drives::four_roads_ten_passes(seed),
         "yard-visit" => drives::yard_visit(seed),
+        "round-the-block" => drives::round_the_block(seed),
+        "stop-at-a-fork" => drives::stop_at_a_fork(seed),
+        "day-1" | "day-2" => drives::two_days(seed)[usize::from(kind == "day-2")].clone(),
         "stop-on-road" => {
             let d = drives::there_and_back(seed);
             let at = d.passes[0].samples.1 / 3;

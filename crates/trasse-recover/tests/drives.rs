@@ -129,6 +129,112 @@ fn three_roads_joined_by_a_junction_turn_and_a_roundabout() {
     assert!(wrong_roads.len() <= 1, "{wrong_roads:?}");
 }
 
+/// Three roads round a block: a junction turn, a roundabout and a junction turn back
+/// onto the first road, driven again in the same lane — three roads, the first of two
+/// passes, three connectors between the right passes and none on an alignment; and the
+/// same from 1 Hz positions with a GNSS-like error and from untimed positions every 10 m.
+#[test]
+fn three_roads_round_a_block_joined_by_two_junction_turns_and_a_roundabout() {
+    use ConnectorKind::{JunctionTurn, Roundabout};
+    for seed in 1..=4 {
+        let d = drives::round_the_block(seed);
+        let rec = run(&d, PassesMode::Merged);
+        assert_eq!(rec.roads.len(), 3, "seed {seed}");
+        assert_eq!(kinds(&rec), [JunctionTurn, Roundabout, JunctionTurn], "seed {seed}");
+        let turns: Vec<f64> = rec.layout.connectors.iter().map(|c| c.turn_deg).collect();
+        for (got, truth) in turns.iter().zip([100.0, 120.0, 88.0]) {
+            assert!((got - truth).abs() < 10.0, "seed {seed}: turns {turns:?}");
+        }
+        let between: Vec<_> = rec.layout.connectors.iter().map(|c| c.between).collect();
+        assert_eq!(between, [(Some(0), Some(1)), (Some(1), Some(2)), (Some(2), Some(3))], "seed {seed}");
+        let roads: Vec<usize> = rec.layout.passes.iter().map(|p| p.road).collect();
+        assert_eq!(roads, [0, 1, 2, 0], "seed {seed}: the first road driven again");
+        assert!(rec.layout.passes.iter().all(|p| p.forward), "seed {seed}");
+        for (k, r) in rec.roads.iter().enumerate() {
+            let (err, same) = radius_error_percent(&d.reference_line(k), &r.alignment);
+            eprintln!("round the block seed {seed} road {}: radius error {err:.3} %", k + 1);
+            assert!(same && err < 0.3, "seed {seed} road {}: {err:.3} %, as designed: {same}", k + 1);
+        }
+        assert_eq!(connector_on_alignment(&rec), None, "seed {seed}");
+        for (how, d) in [
+            ("1 Hz σ 1 m", d.with_gauss_markov(1.0, 100.0, seed).every(10)),
+            ("10 m untimed", d.untimed_every_m(10.0)),
+        ] {
+            let rec = run(&d, PassesMode::Merged);
+            let roads: Vec<usize> = rec.layout.passes.iter().map(|p| p.road).collect();
+            assert_eq!(roads, [0, 1, 2, 0], "{how} seed {seed}");
+            assert_eq!(rec.layout.connectors.len(), 3, "{how} seed {seed}: {:?}", kinds(&rec));
+            assert_eq!(connector_on_alignment(&rec), None, "{how} seed {seed}");
+        }
+    }
+}
+
+/// Twenty seconds at a give-way line, then a 45° bear onto another road: too slight a
+/// bend for a junction turn, so the stop with the heading changing across it is the
+/// connector; neither the stop nor the bend is in an alignment.
+#[test]
+fn a_stop_after_which_the_heading_changes_is_a_stop_connector() {
+    for seed in 1..=4 {
+        let d = drives::stop_at_a_fork(seed);
+        let rec = run(&d, PassesMode::Merged);
+        assert_eq!(kinds(&rec), [ConnectorKind::Stop], "seed {seed}");
+        let c = &rec.layout.connectors[0];
+        assert!((c.turn_deg + 45.0).abs() < 8.0, "seed {seed}: turn {:.1}°", c.turn_deg);
+        let (t0, t1) = c.time_s;
+        assert!(t1 - t0 >= 20.0, "seed {seed}: the connector holds the stop, {:.1} s", t1 - t0);
+        assert_eq!(rec.roads.len(), 2, "seed {seed}");
+        for (k, r) in rec.roads.iter().enumerate() {
+            let (err, same) = radius_error_percent(&d.reference_line(k), &r.alignment);
+            eprintln!("stop at a fork seed {seed} road {}: radius error {err:.3} %", k + 1);
+            assert!(same && err < 0.6, "seed {seed} road {}: {err:.3} %, as designed: {same}", k + 1);
+            assert_eq!(
+                radii_within_sigma(&d.reference_line(k), &r.alignment),
+                Ok(()),
+                "seed {seed} road {k}"
+            );
+        }
+        assert_eq!(connector_on_alignment(&rec), None, "seed {seed}");
+    }
+}
+
+/// The same road on two days, one way each day in its own lane: each drive is one road
+/// of the design's elements along the lane it drove, the stations run the way each day
+/// drove, and the two reference lines lie a lane's width apart (the fusion of roads
+/// across drives is the network database's, issue 18).
+#[test]
+fn the_same_road_on_two_days_is_that_road_each_day_in_its_lane() {
+    for seed in 1..=4 {
+        let days = drives::two_days(seed);
+        let recs: Vec<DriveRecovery> = days.iter().map(|d| run(d, PassesMode::Merged)).collect();
+        for (d, rec) in days.iter().zip(&recs) {
+            assert_eq!((rec.roads.len(), rec.layout.connectors.len()), (1, 0), "{} seed {seed}", d.name);
+            let lane = drives::offset_alignment(&d.roads[0], d.passes[0].lane_offset_m);
+            let found = &rec.roads[0].alignment;
+            let lane = if d.passes[0].forward { lane } else { drives::reversed_alignment(&lane) };
+            let (err, same) = radius_error_percent(&lane, found);
+            eprintln!(
+                "{} seed {seed}: radius error {err:.3} % ({:?})",
+                d.name,
+                radii_within_sigma(&lane, found)
+            );
+            assert!(same && err < 0.6, "{} seed {seed}: {err:.3} %, as designed: {same}", d.name);
+        }
+        let (one, two) = (&recs[0].roads[0].alignment, &recs[1].roads[0].alignment);
+        let on_one = Projector::new(one);
+        let apart: Vec<f64> = (1..20)
+            .map(|k| {
+                on_one.project(&two.pose_at(two.sta_start_m + two.length_m() * k as f64 / 20.0)).offset_m
+            })
+            .collect();
+        assert!(
+            apart.iter().all(|o| (o - 3.5).abs() < 0.2),
+            "seed {seed}: day 2 left of day 1 by {apart:.3?} m"
+        );
+        let start_two = on_one.project(&two.pose_at(two.sta_start_m));
+        assert!(start_two.station_m > one.sta_end_m() - 30.0, "seed {seed}: day 2 starts at day 1's end");
+    }
+}
+
 #[test]
 fn a_loop_driven_twice_has_about_one_over_root_two_the_sigma() {
     // Each σ is itself an estimate (of the noise identified on one drive): the ratio is

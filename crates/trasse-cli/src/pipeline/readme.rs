@@ -107,7 +107,13 @@ pub fn readme_text(p: &Processed, files: &[String]) -> String {
          negative for a right turn; signed radii (GDF RA) likewise. LandXML rot=ccw is a left, \
          cw a right turn. A clothoid through zero curvature (S-shaped, reverse) turns both ways: \
          LandXML writes it as two spirals, each with its own rot; the GeoPackage rot is then \
-         ccw-cw or cw-ccw and the report says left → right or right → left.\n",
+         ccw-cw or cw-ccw and the report says left → right or right → left.\n\
+         Direction of travel (GDF and ADAS column direction): curvature, radius, heading and slope \
+         hold in the direction the row names — positive (along increasing station), negative \
+         (against it) or both (the value does not depend on it). A road driven both ways (a pass \
+         against its stations) has each such value once per direction, the negative one as seen \
+         driving back: curvatures and slopes with the other sign, headings turned by 180°; \
+         positions and offsets are metres from the road's start either way.\n",
     );
     o.push_str(
         "\nWhat each sigma (σ) is: all are 1-sigma standard deviations estimated by the recovery's \

@@ -1,5 +1,7 @@
 //! Drives that are not one road driven once: there and back with a U-turn, three roads
-//! joined by a junction turn and a roundabout, a road driven twice. Each is a position
+//! joined by a junction turn and a roundabout, three roads round a block (two junction
+//! turns and a roundabout), a stop at a fork, a yard visit, a road driven twice, and
+//! the same road on two days as two drives. Each is a position
 //! series at 10 Hz with survey noise plus its truth: the roads' centre lines, which
 //! stretch of the series is a pass over which road in which lane, and where the
 //! manoeuvres are.
@@ -222,6 +224,20 @@ pub fn offset_alignment(a: &Alignment, offset_m: f64) -> Alignment {
         a.elements.iter().map(|e| offset_spec(&ElementSpec::of(e), offset_m)).collect();
     let start = beside(a.elements[0].start, offset_m);
     Alignment::from_chain(a.name.clone(), start, a.sta_start_m, &specs).expect("a valid offset chain")
+}
+
+/// `a` with its stations the other way: its elements in reverse order from its end,
+/// facing back, every curvature of the other sign (the road as driven against `a`).
+pub fn reversed_alignment(a: &Alignment) -> Alignment {
+    let specs: Vec<ElementSpec> = a.elements.iter().map(ElementSpec::of).collect();
+    let end = a.pose_at(a.sta_end_m());
+    let start = Pose::new(
+        end.easting_m,
+        end.northing_m,
+        trasse_core::angle::normalize_azimuth(end.heading_rad + std::f64::consts::PI),
+    );
+    Alignment::from_chain(a.name.clone(), start, a.sta_start_m, &reversed(&specs))
+        .expect("a valid reversed chain")
 }
 
 /// The element `offset_m` beside `s` (left positive): a line stays a line, an arc of
@@ -477,6 +493,124 @@ pub fn three_roads(seed: u64) -> MultiPassDrive {
         Leg::Road { road: 2, from_m: 0.0, to_m: r3.sta_end_m(), lane_m: RIGHT_LANE_M },
     ];
     drive("three-roads", vec![r1, r2, r3], &legs, speed, &mut rng)
+}
+
+/// The chain `specs` from `start`: where it ends, relative to `start`, m (east, north),
+/// and its end heading.
+fn displacement(start_heading_rad: f64, specs: &[ElementSpec]) -> ((f64, f64), f64) {
+    let a = Alignment::from_chain("probe", Pose::new(0.0, 0.0, start_heading_rad), 0.0, specs)
+        .expect("a valid chain");
+    let end = a.pose_at(a.sta_end_m());
+    ((end.easting_m, end.northing_m), end.heading_rad)
+}
+
+/// A left junction turn of R 12 m through `turn_rad`, 5 m straight either side.
+fn left_turn(turn_rad: f64) -> [ElementSpec; 3] {
+    [line(5.0), arc(12.0 * turn_rad, 1.0 / 12.0), line(5.0)]
+}
+
+/// Three roads round a block, every manoeuvre a left turn: a junction turn (R 12 m,
+/// 100°) from the first onto the second, a roundabout (R 18 m, entered and left by
+/// R 20 m deflections, 120° net) onto the third, a junction turn (R 12 m) back onto
+/// the first, which is then driven again for 600 m in the same lane. The third road's
+/// two lines are solved for, so that the block closes exactly.
+pub fn round_the_block(seed: u64) -> MultiPassDrive {
+    let mut rng = stream(seed, "round-the-block");
+    let mut s1 = vec![line(350.0)];
+    s1.extend(curve(60.0, 150.0, 350.0));
+    s1.push(line(300.0));
+    let r1 = road("road-1", Pose::new(500_000.0, 5_400_000.0, 90f64.to_radians()), &s1);
+    let (turn_1, q) =
+        chain_path(beside(r1.pose_at(r1.sta_end_m()), RIGHT_LANE_M), &left_turn(100f64.to_radians()));
+    let mut s2 = vec![line(300.0)];
+    s2.extend(curve(80.0, 200.0, -500.0));
+    s2.push(line(300.0));
+    let r2 = road("road-2", beside(q, -RIGHT_LANE_M), &s2);
+    let (eighth, deg) = (std::f64::consts::FRAC_PI_4, 1f64.to_radians());
+    let (round, q) = chain_path(
+        beside(r2.pose_at(r2.sta_end_m()), RIGHT_LANE_M),
+        &[
+            arc(20.0 * eighth, -1.0 / 20.0),
+            arc(18.0 * 210.0 * deg, 1.0 / 18.0),
+            arc(20.0 * eighth, -1.0 / 20.0),
+        ],
+    );
+    // Road 3: line L1, a left curve, line L2, then the junction turn onto road 1's start
+    // lane; L1 and L2 from the 2×2 system that puts the turn's end there.
+    let c0 = beside(q, -RIGHT_LANE_M);
+    let bend = curve(60.0, 200.0, 300.0);
+    let (bend_d, h3) = displacement(c0.heading_rad, &bend);
+    let back_onto_1 = trasse_core::angle::normalize_azimuth(h3 - r1.pose_at(0.0).heading_rad);
+    let (turn_d, _) = displacement(h3, &left_turn(back_onto_1));
+    let lane_1 = beside(r1.pose_at(0.0), RIGHT_LANE_M);
+    let end_3 =
+        beside(Pose::new(lane_1.easting_m - turn_d.0, lane_1.northing_m - turn_d.1, h3), -RIGHT_LANE_M);
+    let (u, v) =
+        (trasse_core::angle::azimuth_to_unit(c0.heading_rad), trasse_core::angle::azimuth_to_unit(h3));
+    let (re, rn) = (end_3.easting_m - c0.easting_m - bend_d.0, end_3.northing_m - c0.northing_m - bend_d.1);
+    let det = u.0 * v.1 - u.1 * v.0;
+    let (l1, l2) = ((re * v.1 - rn * v.0) / det, (u.0 * rn - u.1 * re) / det);
+    assert!(l1 > 100.0 && l2 > 100.0, "the block closes with lines of {l1:.0} and {l2:.0} m");
+    let mut s3 = vec![line(l1)];
+    s3.extend(bend);
+    s3.push(line(l2));
+    let r3 = road("road-3", c0, &s3);
+    let (turn_2, _) = chain_path(beside(r3.pose_at(r3.sta_end_m()), RIGHT_LANE_M), &left_turn(back_onto_1));
+    let speed = rng.random_range(12.0..18.0);
+    let legs = [
+        Leg::Road { road: 0, from_m: 0.0, to_m: r1.sta_end_m(), lane_m: RIGHT_LANE_M },
+        Leg::Free { kind: ConnectorKind::JunctionTurn, points: turn_1 },
+        Leg::Road { road: 1, from_m: 0.0, to_m: r2.sta_end_m(), lane_m: RIGHT_LANE_M },
+        Leg::Free { kind: ConnectorKind::Roundabout, points: round },
+        Leg::Road { road: 2, from_m: 0.0, to_m: r3.sta_end_m(), lane_m: RIGHT_LANE_M },
+        Leg::Free { kind: ConnectorKind::JunctionTurn, points: turn_2 },
+        Leg::Road { road: 0, from_m: 0.0, to_m: 600.0, lane_m: RIGHT_LANE_M },
+    ];
+    drive("round-the-block", vec![r1, r2, r3], &legs, speed, &mut rng)
+}
+
+/// A stop at a fork: a road driven to a give-way line, twenty seconds standing there,
+/// then a 45° bear to the right (R 15 m) onto a second road. The bend alone is too
+/// slight for a junction turn; the stop with the heading changing after it is what
+/// divides the two roads.
+pub fn stop_at_a_fork(seed: u64) -> MultiPassDrive {
+    let mut rng = stream(seed, "stop-at-a-fork");
+    let mut s1 = vec![line(300.0)];
+    s1.extend(curve(60.0, 180.0, -450.0));
+    s1.push(line(300.0));
+    let r1 = road("road-1", Pose::new(500_000.0, 5_400_000.0, 20f64.to_radians()), &s1);
+    let (fork, q) = chain_path(
+        beside(r1.pose_at(r1.sta_end_m()), RIGHT_LANE_M),
+        &[arc(15.0 * std::f64::consts::FRAC_PI_4, -1.0 / 15.0), line(5.0)],
+    );
+    let mut s2 = vec![line(350.0)];
+    s2.extend(curve(70.0, 200.0, 600.0));
+    s2.push(line(250.0));
+    let r2 = road("road-2", beside(q, -RIGHT_LANE_M), &s2);
+    let speed = rng.random_range(12.0..18.0);
+    let legs = [
+        Leg::Road { road: 0, from_m: 0.0, to_m: r1.sta_end_m(), lane_m: RIGHT_LANE_M },
+        Leg::Free { kind: ConnectorKind::Stop, points: fork },
+        Leg::Road { road: 1, from_m: 0.0, to_m: r2.sta_end_m(), lane_m: RIGHT_LANE_M },
+    ];
+    let d = drive("stop-at-a-fork", vec![r1, r2], &legs, speed, &mut rng);
+    let at = d.connectors[0].samples.0;
+    d.with_stop(at, 20.0, seed)
+}
+
+/// The same road on two days, as two drives: [`there_and_back`]'s road driven out in
+/// the right-hand lane on the first day, and on the second day back in the other lane
+/// at another speed, with noise of its own (each drive one pass, one road).
+pub fn two_days(seed: u64) -> [MultiPassDrive; 2] {
+    let road_line = there_and_back(seed).roads[0].clone();
+    let end = road_line.sta_end_m();
+    let day = |n: usize, from_m: f64, to_m: f64, lane_m: f64| {
+        let mut rng = stream(seed, &format!("two-days-{n}"));
+        let speed = rng.random_range(12.0..18.0);
+        let legs = [Leg::Road { road: 0, from_m, to_m, lane_m }];
+        drive(&format!("day-{n}"), vec![road_line.clone()], &legs, speed, &mut rng)
+    };
+    [day(1, 0.0, end, RIGHT_LANE_M), day(2, end, 0.0, -RIGHT_LANE_M)]
 }
 
 /// The interchange loop ([`super::loop_track`], crossing itself) driven twice in the
