@@ -64,7 +64,10 @@ fn converts_a_simulated_drive_to_every_output() {
     let read = |ext: &str| std::fs::read_to_string(out_dir.join(format!("{id}.{ext}"))).unwrap();
     let xml = read("xml");
     assert!(xml.contains("verticalDatum=\"orthometric: geoid of the GNSS receiver"), "LandXML");
-    assert!(read("adas.csv").lines().next().unwrap().ends_with(",elevation_orthometric_cm"), "ADAS header");
+    assert!(
+        read("adas.csv").lines().next().unwrap().ends_with(",elevation_orthometric_cm,direction"),
+        "ADAS header"
+    );
     assert!(read("gdf.csv").contains(",EL,") && read("gdf.csv").contains(",m (orthometric),"), "GDF EL unit");
     assert!(read("report.html").contains("orthometric heights above the geoid"), "report");
     let readme = read("README.txt");

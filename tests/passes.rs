@@ -38,7 +38,7 @@ fn there_and_back_converts_to_one_road_with_its_lanes_and_the_u_turn() {
     let drive = tmp.path().join("drive");
     simulate(&drive, 1);
     // The reference trajectory (the simulated SBET): recovery's part alone; the fused
-    // trajectory of this drive is discussed in `fused_passes_are_found_whatever_the_fusion`.
+    // trajectory of this drive is `the_fused_there_and_back_is_one_road_with_its_lanes`.
     let out_dir = tmp.path().join("out");
     let (d, o) = (drive.to_str().unwrap(), out_dir.to_str().unwrap());
     let out = trasse(&["convert", d, "--out", o, "--source", "reference", "--json"]);
@@ -164,23 +164,38 @@ fn there_and_back_converts_to_one_road_with_its_lanes_and_the_u_turn() {
     assert_eq!(names, [format!("{id}-r1"), format!("{id}-r2")]);
 }
 
-/// The fused trajectory of this drive puts its GNSS outage at the U-turn (the
-/// simulator's outage sits at 45 % of a drive): the passes and the U-turn are found
-/// whatever the fusion makes of the return (on some seeds its back pass drifts several
-/// metres, and the two passes then do not match as one road — a georeferencing matter).
+/// The same drive on its fused trajectory (wheels, gyro and GNSS; the simulator puts
+/// its GNSS outage at 45 % of a drive, i.e. at the U-turn): one road, the U-turn, the
+/// lanes within 0.2 m. (Until the simulated gyro read the mean rate over each sample,
+/// the U-turn's point-sampled curvature jumps turned the dead-reckoned heading by up to
+/// 0.9° across the outage, the back pass drifted metres and seeds 1–2 gave two roads.)
 #[test]
-fn fused_passes_are_found_whatever_the_fusion() {
-    let tmp = tempfile::tempdir().unwrap();
-    let drive = tmp.path().join("drive");
-    simulate(&drive, 3);
-    let out_dir = tmp.path().join("out");
-    let out = trasse(&["convert", drive.to_str().unwrap(), "--out", out_dir.to_str().unwrap(), "--json"]);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
-    let summary: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
-    let kinds: Vec<&str> =
-        summary["connectors"].as_array().unwrap().iter().map(|c| c["kind"].as_str().unwrap()).collect();
-    assert_eq!(kinds, ["u_turn"], "{summary}");
-    assert_eq!(summary["passes"].as_array().unwrap().len(), 2);
+fn the_fused_there_and_back_is_one_road_with_its_lanes() {
+    for seed in [1, 2] {
+        let tmp = tempfile::tempdir().unwrap();
+        let drive = tmp.path().join("drive");
+        simulate(&drive, seed);
+        let out_dir = tmp.path().join("out");
+        let out = trasse(&[
+            "convert",
+            drive.to_str().unwrap(),
+            "--out",
+            out_dir.to_str().unwrap(),
+            "--json",
+            "--format",
+            "landxml",
+        ]);
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+        let summary: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+        let kinds: Vec<&str> =
+            summary["connectors"].as_array().unwrap().iter().map(|c| c["kind"].as_str().unwrap()).collect();
+        assert_eq!(kinds, ["u_turn"], "seed {seed}: {summary}");
+        assert_eq!(summary["roads"].as_array().unwrap().len(), 1, "seed {seed}: {summary}");
+        for (p, truth) in summary["passes"].as_array().unwrap().iter().zip([-1.75, 1.75]) {
+            let got = p["lane_offset_m"].as_f64().unwrap();
+            assert!((got - truth).abs() < 0.2, "seed {seed}: lane offset {got} m, truth {truth} m");
+        }
+    }
 }
 
 /// Three roads round a block (two junction turns, a roundabout, the first road driven

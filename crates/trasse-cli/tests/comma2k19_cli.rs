@@ -24,7 +24,10 @@ fn comma2k19_outputs_name_their_datum_and_reference() {
     let readme = std::fs::read_to_string(dir.path().join(format!("{id}.README.txt"))).unwrap();
     assert!(readme.contains("Heights: orthometric heights above the EGM96 geoid"), "{readme}");
     let adas = std::fs::read_to_string(dir.path().join(format!("{id}.adas.csv"))).unwrap();
-    assert!(adas.lines().next().unwrap().ends_with(",elevation_orthometric_egm96_cm"), "ADAS header");
+    assert!(
+        adas.lines().next().unwrap().ends_with(",elevation_orthometric_egm96_cm,direction"),
+        "ADAS header"
+    );
     let gdf = std::fs::read_to_string(dir.path().join(format!("{id}.gdf.csv"))).unwrap();
     assert!(gdf.contains(",m (orthometric EGM96),"), "GDF EL unit");
     let db = rusqlite::Connection::open(dir.path().join(format!("{id}.gpkg"))).unwrap();

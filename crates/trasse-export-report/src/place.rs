@@ -25,9 +25,12 @@ const NEAR_SAMPLES: usize = 8;
 /// point falls beyond the alignment's ends or farther than [`MAX_OFFSET_M`] are left out.
 ///
 /// The nearest of the alignment's samples (every ≈ `length/20000`, at least 0.5 m) is
-/// searched in a window after the previous epoch's (epochs come in drive order), the
-/// whole alignment when that fails; then Newton steps `Δs = (p − x(s))·t(s)` move the
-/// station to the foot point.
+/// searched among the few around the previous epoch's (epochs come in drive order),
+/// and when that fails among the samples within [`MAX_OFFSET_M`] (a grid of cells that
+/// size), those in a window after the previous epoch's first; then Newton steps
+/// `Δs = (p − x(s))·t(s)` move the station to the foot point. Each epoch costs a
+/// bounded search, also on a drive over several roads, where most epochs lie on the
+/// others.
 pub fn place_epochs(a: &Alignment, t: &Trajectory, max_points: usize) -> Vec<Placed> {
     let n = t.epochs.len();
     if n == 0 || a.elements.is_empty() || max_points == 0 {
@@ -70,27 +73,32 @@ pub fn place_epochs(a: &Alignment, t: &Trajectory, max_points: usize) -> Vec<Pla
             let edge = (i == lo && lo > 0) || (i + 1 == hi && hi < samples.len());
             (!edge && d2(i, e, nn) <= MAX_OFFSET_M * MAX_OFFSET_M).then_some(i)
         };
-        let mut i =
-            match near(prev.saturating_sub(NEAR_SAMPLES), (prev + NEAR_SAMPLES + 1).min(samples.len())) {
-                Some(i) => i,
-                None => {
-                    nearest(prev.saturating_sub(window_back), (prev + window_ahead).min(samples.len()), e, nn)
+        let i = match near(prev.saturating_sub(NEAR_SAMPLES), (prev + NEAR_SAMPLES + 1).min(samples.len())) {
+            Some(i) => i,
+            None => {
+                // The samples within MAX_OFFSET_M all lie in the cells around the epoch:
+                // the nearest of them in the wide window after the previous epoch (at a
+                // crossing, the branch the drive is on), else the nearest anywhere (an
+                // epoch on another road of the drive has none, and is passed over
+                // without a search of the whole alignment).
+                let (ci, cj) = cell(e, nn);
+                let close = (-1..=1)
+                    .flat_map(|di| (-1..=1).map(move |dj| (ci + di, cj + dj)))
+                    .flat_map(|c| grid.get(&c).into_iter().flatten().copied())
+                    .filter(|&j| d2(j, e, nn) <= MAX_OFFSET_M * MAX_OFFSET_M);
+                let window = prev.saturating_sub(window_back)..prev + window_ahead;
+                let by_distance = |a: &usize, b: &usize| d2(*a, e, nn).total_cmp(&d2(*b, e, nn));
+                match close
+                    .clone()
+                    .filter(|j| window.contains(j))
+                    .min_by(by_distance)
+                    .or(close.min_by(by_distance))
+                {
+                    Some(j) => j,
+                    None => continue,
                 }
-            };
-        if d2(i, e, nn) > MAX_OFFSET_M * MAX_OFFSET_M {
-            // Far from where the last epoch was: the nearest sample in the cells around
-            // it, if any lies within MAX_OFFSET_M (an epoch on another road of the drive
-            // has none, and is passed over without a search of the whole alignment).
-            let (ci, cj) = cell(e, nn);
-            let found = (-1..=1)
-                .flat_map(|di| (-1..=1).map(move |dj| (ci + di, cj + dj)))
-                .flat_map(|c| grid.get(&c).into_iter().flatten().copied())
-                .min_by(|&a, &b| d2(a, e, nn).total_cmp(&d2(b, e, nn)));
-            match found {
-                Some(j) if d2(j, e, nn) <= MAX_OFFSET_M * MAX_OFFSET_M => i = j,
-                _ => continue,
             }
-        }
+        };
         // Newton steps Δs = (p − x(s))·t(s); the first from the sample's own pose. Each
         // step costs a clothoid evaluation: below a millimetre the last step is taken
         // without evaluating the pose again (the station is then good to ~1e-9 m, and the

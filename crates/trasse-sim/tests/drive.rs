@@ -154,6 +154,50 @@ fn gyro_integrates_to_the_heading_change_minus_the_modelled_bias() {
     assert!((raw - want_deg).abs() > 5.0, "the bias matters: raw {raw}°");
 }
 
+/// Across the there-and-back track's U-turn (R 10 m arcs: the yaw rate jumps by up to
+/// 46°/s at their joins) the gyro, bias removed, integrates to the heading change to
+/// hundredths of a degree: it reads the mean rate over each sample (point samples of
+/// the jumps once put the integral 0.7–0.9° off, and the fused back pass metres off).
+#[test]
+fn gyro_integrates_across_a_u_turn_of_curvature_jumps() {
+    let track = load_track(&common::example_track("there-and-back.toml")).unwrap();
+    for seed in [1, 2] {
+        let (dir, _, truth) = common::simulate(&track, &opts(seed));
+        let imu = read_motion(&dir.path().join("drive/MOTION1.TXT"));
+        let tight: Vec<f64> =
+            truth.samples.iter().filter(|s| s.yaw_rate_rad_s.abs() > 0.2).map(|s| s.time_s).collect();
+        let (ta, tb) = (tight[0] - 3.0, tight[tight.len() - 1] + 3.0);
+        let bt: Vec<f64> = truth.gyro_bias_deg_s.iter().map(|b| b[0]).collect();
+        let bz: Vec<f64> = truth.gyro_bias_deg_s.iter().map(|b| b[3]).collect();
+        let mut turned = 0.0;
+        let mut span = (f64::NAN, f64::NAN);
+        for w in imu.windows(2) {
+            let (t, t1) = (imu_gps(&truth, w[0].0), imu_gps(&truth, w[1].0));
+            if t < ta || t1 > tb {
+                continue;
+            }
+            if span.0.is_nan() {
+                span.0 = t - 0.5 * (t1 - t);
+            }
+            span.1 = t + 0.5 * (t1 - t);
+            turned += (w[0].1[2] - interp(&bt, &bz, t)) * (t1 - t);
+        }
+        let heading = |t: f64| {
+            let tr = &truth.trajectory.epochs;
+            let k = tr.partition_point(|e| e.time_s < t).min(tr.len() - 1);
+            tr[k].heading_rad
+        };
+        // The trajectory is still straight 3 s either side of the tight arcs, so its
+        // heading there is exact at any time; counter-clockwise gyro, clockwise azimuth.
+        let want_deg = -trasse_core::angle::wrap_pi(heading(span.1) - heading(span.0)).to_degrees();
+        assert!((want_deg.abs() - 180.0).abs() < 1e-3, "a U-turn: {want_deg}°");
+        assert!(
+            (trasse_core::angle::wrap_pi((turned - want_deg).to_radians())).to_degrees().abs() < 0.02,
+            "seed {seed}: gyro {turned:.3}° against {want_deg:.3}°"
+        );
+    }
+}
+
 #[test]
 fn accelerometer_senses_gravity_on_the_slope_at_rest() {
     let track = load_track(&common::example_track("short.toml")).unwrap();

@@ -174,6 +174,15 @@ impl<'a> Drive<'a> {
         self.t0_s + self.plan.duration_s
     }
 
+    /// The grid heading at GPS time `time_s`, rad (what [`state`](Self::state) gives as
+    /// `heading_grid_rad`, without the rest).
+    pub fn grid_heading_at(&self, time_s: f64) -> f64 {
+        let kin = self.plan.at(time_s - self.t0_s);
+        let station_m = (self.track.sta_start_m() + kin.distance_m).min(self.track.sta_end_m());
+        let (i, local) = self.stationed.locate(station_m);
+        self.track.alignment.elements[i].heading_at(local)
+    }
+
     /// The state at GPS time `time_s`.
     pub fn state(&self, time_s: f64) -> VehicleState {
         let kin = self.plan.at(time_s - self.t0_s);

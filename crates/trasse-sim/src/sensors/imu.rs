@@ -6,6 +6,10 @@
 //! `p` (nose up) and yaw rate `ψ̇` about the vertical:
 //! - gyro: `wx = ψ̇·sin p`, `wy = −ṗ`, `wz = ψ̇·cos p` (the pitch effect the thesis
 //!   corrects with `ψ̇ = wz / cos p`, §6.4), plus bias (random walk) and white noise;
+//!   `ψ̇` is the mean yaw rate over the sample's interval (the heading change across it
+//!   over its length), as a band-limited MEMS gyro reads it: the tracks' curvature
+//!   jumps at element joins (an R 10 m U-turn: 46°/s at once) point-sampled made the
+//!   integrated heading across a U-turn up to 0.9° wrong, which no real van shows;
 //! - accelerometer: specific force `fx = a + g·sin p` (eq. 6.3), `fy = v²κ` (centripetal),
 //!   `fz = g·cos p + v²·r` (r the vertical curvature), each `(1 + scale)·f + bias + noise`;
 //!   the z channel is written with INTDAQ's sign, so it reads ≈ −9.81 at rest.
@@ -65,6 +69,12 @@ pub fn write_motion(
     let rw_step = err.gyro_bias_rw_deg_s_per_sqrt_s * IMU_INTERVAL_S.sqrt();
     let mut out = ImuOutput { records: 0, pulses_pc_s: Vec::new(), gyro_bias: Vec::new() };
     let mut k = 1u64;
+    // The grid heading half a sample before the current one (GPS time, rad).
+    let half_before = |pc: f64| {
+        let t = err.imu_clock.gps_time(pc - 0.5 * IMU_INTERVAL_S).max(drive.t0_s);
+        (t, drive.grid_heading_at(t))
+    };
+    let mut before = half_before(IMU_INTERVAL_S);
     loop {
         let pc = k as f64 * IMU_INTERVAL_S;
         let t = err.imu_clock.gps_time(pc);
@@ -72,11 +82,19 @@ pub fn write_motion(
             break;
         }
         let s = drive.state(t);
+        let after = half_before(pc + IMU_INTERVAL_S);
+        // Yaw rate is positive to the left, where the azimuth decreases.
+        let mean_yaw_rate = if after.0 > before.0 {
+            -trasse_core::angle::wrap_pi(after.1 - before.1) / (after.0 - before.0)
+        } else {
+            s.yaw_rate_rad_s
+        };
+        before = after;
         for b in &mut bias {
             *b += rw_step * normal(rng);
         }
         let (sin_p, cos_p) = s.pitch_rad.sin_cos();
-        let yaw_deg_s = s.yaw_rate_rad_s * deg;
+        let yaw_deg_s = mean_yaw_rate * deg;
         let gyro = [yaw_deg_s * sin_p, -s.pitch_rate_rad_s * deg, yaw_deg_s * cos_p];
         let force = [
             s.accel_mps2 + g * sin_p,
