@@ -188,3 +188,81 @@ fn failures_are_isolated_and_changes_are_redone() {
     assert_eq!(files("sim-short-seed1"), before, "per-drive files byte-identical");
     assert_eq!(std::fs::read(&db).unwrap(), db_before, "database unchanged");
 }
+
+/// Four `batch --shard i/4` workers at once on one database (as a Kubernetes Indexed
+/// Job or a Slurm array would start them): every drive converted by exactly one of
+/// them, each worker's summary naming only its shard's drives, the database holding
+/// each drive once, the same drives and elements as one worker gives; run again,
+/// every worker skips its drives.
+#[test]
+fn four_shard_workers_convert_every_drive_exactly_once() {
+    let tmp = tempfile::tempdir().unwrap();
+    let root = tmp.path().join("drives");
+    simulate_drives(&root, 6);
+    let out = tmp.path().join("out");
+    let db = out.join("network.gpkg");
+    let workers = |round: &str| -> Vec<serde_json::Value> {
+        let children: Vec<_> = (0..4)
+            .map(|i| {
+                let summary = out.join(format!("{round}-shard{i}.json"));
+                bin()
+                    .args(["batch", root.to_str().unwrap(), "--out", out.to_str().unwrap()])
+                    .args(["--db", db.to_str().unwrap(), "--jobs", "1", "--quiet", "--format", "landxml"])
+                    .args(["--shard", &format!("{i}/4"), "--summary", summary.to_str().unwrap()])
+                    .stdout(Stdio::null())
+                    .stderr(Stdio::piped())
+                    .spawn()
+                    .expect("trasse runs")
+            })
+            .collect();
+        for c in children {
+            let o = c.wait_with_output().unwrap();
+            assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        }
+        (0..4)
+            .map(|i| {
+                let text = std::fs::read_to_string(out.join(format!("{round}-shard{i}.json"))).unwrap();
+                serde_json::from_str(&text).unwrap()
+            })
+            .collect()
+    };
+    let ids = |s: &serde_json::Value, status: &str| -> Vec<String> {
+        s["results"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .filter(|r| r["status"] == status)
+            .map(|r| r["drive_id"].as_str().unwrap().to_string())
+            .collect()
+    };
+    let first = workers("first");
+    let mut converted: Vec<String> = first.iter().flat_map(|s| ids(s, "converted")).collect();
+    converted.sort();
+    let all: Vec<String> = (1..=6).map(|k| format!("sim-short-seed{k}")).collect();
+    assert_eq!(converted, all, "each drive converted by exactly one worker");
+    for (i, s) in first.iter().enumerate() {
+        assert_eq!(s["shard"]["index"], i as u64);
+        assert_eq!(s["drives"].as_u64().unwrap() + s["other_shards_drives"].as_u64().unwrap(), 6, "{s}");
+        for id in ids(s, "converted") {
+            let shard = trasse_cli::batch::Shard { index: i as u32, count: 4 };
+            assert!(shard.contains(&id), "{id} converted by worker {i}");
+        }
+    }
+    assert_eq!(check_db(&db), all, "every drive once in the database");
+    let elements = |db: &Path| -> i64 {
+        let c = rusqlite::Connection::open(db).unwrap();
+        c.query_row("SELECT count(*) FROM alignment_elements", [], |r| r.get(0)).unwrap()
+    };
+    // One worker over all drives gives the same database.
+    let single_out = tmp.path().join("single");
+    let single = trasse(&["batch", root.to_str().unwrap(), "--out", single_out.to_str().unwrap(), "--quiet"]);
+    assert!(single.status.success(), "{}", String::from_utf8_lossy(&single.stderr));
+    let single_db = single_out.join("network.gpkg");
+    assert_eq!(check_db(&single_db), all);
+    assert_eq!(elements(&db), elements(&single_db));
+    // Again: nothing left to do in any shard.
+    for s in workers("again") {
+        assert!(ids(&s, "converted").is_empty() && ids(&s, "failed").is_empty(), "{s}");
+    }
+    assert_eq!(check_db(&db), all);
+}

@@ -117,6 +117,7 @@ fn batch(c: &mut Criterion) {
                         formats: ["landxml", "gdf", "adas", "report"].map(String::from).to_vec(),
                         settings: Settings::default(),
                         force: true,
+                        shard: None,
                     };
                     let s = run_batch(&o, &|_| {}).expect("batch runs");
                     assert_eq!(s.converted as u64, BATCH_DRIVES, "every drive converts");

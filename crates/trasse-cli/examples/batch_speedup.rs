@@ -64,6 +64,7 @@ fn run(root: &Path, out: &Path, jobs: usize) -> (BatchSummary, f64, f64) {
         formats: ["landxml", "gdf", "adas", "report"].map(String::from).to_vec(),
         settings: Settings::default(),
         force: true,
+        shard: None,
     };
     let (t, c) = (Instant::now(), process_cpu_s());
     let s = run_batch(&o, &|_| {}).expect("batch runs");

@@ -33,6 +33,64 @@ pub struct BatchOptions {
     pub settings: Settings,
     /// Convert even drives that are unchanged.
     pub force: bool,
+    /// Only the drives of this shard (one worker of several on one database).
+    pub shard: Option<Shard>,
+}
+
+/// One of `count` shards of a drive list: the drives whose id's FNV-1a hash is
+/// `index` modulo `count` (`--shard index/count`, index from 0 as a Kubernetes Indexed
+/// Job's `JOB_COMPLETION_INDEX` and a Slurm array's `--array=0-(n-1)` count). The
+/// assignment depends on the drive id alone, not on which drives a worker finds or
+/// in what order, so `n` workers over the same drives take each exactly once.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+pub struct Shard {
+    /// This shard, `0..count`.
+    pub index: u32,
+    /// Number of shards.
+    pub count: u32,
+}
+
+impl Shard {
+    /// Parses `i/n` with `0 ≤ i < n`.
+    pub fn parse(text: &str) -> Result<Shard, String> {
+        let bad = || format!("--shard {text:?}: expected I/N with 0 ≤ I < N, e.g. 0/4 … 3/4");
+        let (i, n) = text.split_once('/').ok_or_else(bad)?;
+        let (index, count): (u32, u32) =
+            (i.trim().parse().map_err(|_| bad())?, n.trim().parse().map_err(|_| bad())?);
+        if count == 0 || index >= count {
+            return Err(bad());
+        }
+        Ok(Shard { index, count })
+    }
+
+    /// Whether the drive `drive_id` is this shard's.
+    pub fn contains(&self, drive_id: &str) -> bool {
+        // FNV-1a, 64 bit: stable across builds and platforms (std's hasher is not).
+        let hash = drive_id
+            .bytes()
+            .fold(0xcbf2_9ce4_8422_2325u64, |h, b| (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3));
+        hash % u64::from(self.count) == u64::from(self.index)
+    }
+}
+
+/// The id a drive directory is sharded by: its drive id
+/// ([`trasse_import::drive_id`]), or the directory's name where that cannot be read
+/// (converting it then says why).
+pub fn shard_key(dir: &Path) -> String {
+    trasse_import::drive_id(dir).unwrap_or_else(|| {
+        dir.file_name().map_or_else(|| dir.display().to_string(), |n| n.to_string_lossy().into_owned())
+    })
+}
+
+/// The drives of a run: [`find_drives`] under the root, those of `o.shard` alone
+/// when it is set; and how many the other shards have.
+pub fn drives_of(o: &BatchOptions) -> std::io::Result<(Vec<PathBuf>, usize)> {
+    let all = find_drives(&o.root, &o.out_dir)?;
+    let Some(shard) = o.shard else { return Ok((all, 0)) };
+    let total = all.len();
+    let mine: Vec<PathBuf> = all.into_iter().filter(|d| shard.contains(&shard_key(d))).collect();
+    let others = total - mine.len();
+    Ok((mine, others))
 }
 
 /// What happened to one drive.
@@ -92,6 +150,12 @@ pub struct BatchSummary {
     pub db: PathBuf,
     /// Worker threads (at most one per drive).
     pub jobs: usize,
+    /// The shard this run converted (`--shard`), when it was one of several.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub shard: Option<Shard>,
+    /// Drives found under the root that belong to other shards (not counted in `drives`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub other_shards_drives: Option<usize>,
     /// Temporary files of killed runs removed before this one started.
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub removed_temporaries: Vec<PathBuf>,
@@ -320,7 +384,7 @@ pub fn run_batch(
     let registry = crate::registry::build();
     pipeline::check_formats(&registry, &o.formats)?;
     std::fs::create_dir_all(&o.out_dir)?;
-    let drives = find_drives(&o.root, &o.out_dir)?;
+    let (drives, other_shards) = drives_of(o)?;
     // Temporary files of runs that were killed while writing.
     let mut stale = trasse_core::atomic::remove_stale_temps(&o.out_dir);
     if let Some(d) = o.db.parent().filter(|d| !d.as_os_str().is_empty()) {
@@ -364,6 +428,8 @@ pub fn run_batch(
         root: o.root.clone(),
         db: o.db.clone(),
         jobs,
+        shard: o.shard,
+        other_shards_drives: o.shard.map(|_| other_shards),
         removed_temporaries: stale,
         drives: results.len(),
         converted: count(Status::Converted),
@@ -387,5 +453,43 @@ fn failed(dir: &Path, drive_id: Option<String>, error: String, start: Instant) -
         seconds: start.elapsed().as_secs_f64(),
         db_wait_s: None,
         db_write_s: None,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Shard;
+
+    #[test]
+    fn shards_parse_from_i_over_n() {
+        assert_eq!(Shard::parse("0/4"), Ok(Shard { index: 0, count: 4 }));
+        assert_eq!(Shard::parse(" 3 / 4 "), Ok(Shard { index: 3, count: 4 }));
+        for bad in ["4/4", "1/0", "-1/4", "1", "a/b", "1/2/3", ""] {
+            let e = Shard::parse(bad).unwrap_err();
+            assert!(e.contains("expected I/N with 0 ≤ I < N"), "{bad}: {e}");
+        }
+    }
+
+    #[test]
+    fn every_drive_id_is_in_exactly_one_shard_and_stays_there() {
+        for count in [1, 2, 3, 4, 7] {
+            let shards: Vec<Shard> = (0..count).map(|index| Shard { index, count }).collect();
+            let mut sizes = vec![0usize; count as usize];
+            for k in 0..1000 {
+                let id = format!("drive-{k:04}");
+                let mine: Vec<u32> = shards.iter().filter(|s| s.contains(&id)).map(|s| s.index).collect();
+                assert_eq!(mine.len(), 1, "{id} in shards {mine:?} of {count}");
+                sizes[mine[0] as usize] += 1;
+            }
+            // Balanced to within a few σ of a fair draw.
+            let fair = 1000.0 / count as f64;
+            let sd = (fair * (1.0 - 1.0 / count as f64)).sqrt();
+            assert!(sizes.iter().all(|&n| (n as f64 - fair).abs() < 4.0 * sd + 1.0), "{sizes:?}");
+        }
+        // FNV-1a 64 of the id (the published test vector for "a" is 0xaf63dc4c8601ec8c):
+        // the assignment is fixed, whatever the build or machine.
+        let four = |index| Shard { index, count: 4 };
+        assert!(four(0).contains("a"));
+        assert!(four(2).contains("sim-short-seed1") && four(3).contains("sim-short-seed2"));
     }
 }

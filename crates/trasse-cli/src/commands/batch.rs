@@ -39,6 +39,11 @@ pub struct Args {
     /// Convert every drive, changed or not
     #[arg(long)]
     pub force: bool,
+    /// Only shard I of N (0 ≤ I < N) of the drives, assigned by drive id: N workers with
+    /// --shard 0/N … N-1/N on one database convert every drive exactly once
+    /// (a Kubernetes Indexed Job's JOB_COMPLETION_INDEX, a Slurm array's SLURM_ARRAY_TASK_ID)
+    #[arg(long, value_name = "I/N", value_parser = trasse_cli::batch::Shard::parse)]
+    pub shard: Option<trasse_cli::batch::Shard>,
     /// Where to write the JSON run summary (default DIR/batch-summary-<time>-<pid>.json,
     /// copied to DIR/batch-summary.json)
     #[arg(long, value_name = "FILE")]
@@ -120,8 +125,9 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
         formats,
         settings,
         force: args.force,
+        shard: args.shard,
     };
-    let bar = progress_bar(trasse_cli::batch::find_drives(&args.root, &args.out)?.len() as u64, args.quiet);
+    let bar = progress_bar(trasse_cli::batch::drives_of(&options)?.0.len() as u64, args.quiet);
     bar.set_prefix("drives");
     let verbose = !args.quiet && !args.json;
     let summary = run_batch(&options, &|r| {
@@ -151,8 +157,16 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
     if args.json {
         print!("{text}");
     } else if !args.quiet {
+        let shard = summary.shard.map_or(String::new(), |s| {
+            format!(
+                " of shard {}/{} ({} drives in other shards)",
+                s.index,
+                s.count,
+                summary.other_shards_drives.unwrap_or(0)
+            )
+        });
         println!(
-            "{} drives: {} converted, {} skipped, {} failed in {:.2} s ({} jobs); summary {}",
+            "{} drives{shard}: {} converted, {} skipped, {} failed in {:.2} s ({} jobs); summary {}",
             summary.drives,
             summary.converted,
             summary.skipped,
