@@ -210,6 +210,15 @@ fn mark_stops(trajectory: &Trajectory, stops: &[(usize, usize)]) -> Option<Traje
     Some(t)
 }
 
+/// How far a road's longest pass is extended by tangents at both ends for its other
+/// passes, m: what they drive beyond it, up to this far, is part of the road (farther,
+/// a tangent no longer follows a winding road well enough to project onto).
+const EXTEND_M: f64 = 300.0;
+
+/// How much of a pass's ends is not taken to extend its road beyond the road's longest
+/// pass, m ([`roads::trim_beyond`]).
+const END_MARGIN_M: f64 = 50.0;
+
 /// Smallest σ given to the passes of a merged road, m (a trajectory CSV's positions
 /// are written to 0.1 mm).
 const MIN_SIGMA_M: f64 = 0.001;
@@ -243,9 +252,21 @@ fn road(
         // Alternation of the joint fit: offsets given the first pass's chain, then
         // the chain given the offsets.
         let start = recover(&first, options)?;
-        let projector = Projector::new(&start.alignment);
-        let projected: Vec<roads::Projected> =
-            members.iter().map(|&(p, _)| roads::project(trajectory, ranges[p], &projector)).collect();
+        let core = (start.alignment.sta_start_m, start.alignment.sta_end_m());
+        let reference = roads::extended(&start.alignment, EXTEND_M);
+        let projector = Projector::new(&reference);
+        let projected: Vec<roads::Projected> = members
+            .iter()
+            .enumerate()
+            .map(|(k, &(p, _))| {
+                let mut on = roads::project(trajectory, ranges[p], &projector, core);
+                // The longest pass is the chain's own: all of it is the road.
+                if k > 0 {
+                    roads::trim_beyond(&mut on, core, END_MARGIN_M);
+                }
+                on
+            })
+            .collect();
         let offsets: Vec<f64> = projected.iter().map(|p| p.offset_m).collect();
         let centre = roads::lane_centre(&offsets);
         log::debug!(
@@ -263,14 +284,8 @@ fn road(
         // the others' their noise and their misfit, and weights thousands of times
         // apart make the smoothing follow the well-weighted stretch alone.
         let sigma = projected.iter().map(|p| p.spread_m).fold(MIN_SIGMA_M, f64::max);
-        let merged = roads::merge(
-            &projected,
-            &start.alignment,
-            centre,
-            spacing_m(&first),
-            sigma,
-            trajectory.crs.clone(),
-        );
+        let merged =
+            roads::merge(&projected, &reference, centre, spacing_m(&first), sigma, trajectory.crs.clone());
         let mut merged = Trajectory { height_datum: trajectory.height_datum, ..merged };
         // Stations in the direction the road was first driven.
         let earliest = members.iter().min_by_key(|m| m.0).expect("a road has passes");
@@ -280,10 +295,11 @@ fn road(
         recover(&merged, options)?
     };
     let projector = Projector::new(&rec.alignment);
+    let whole = (rec.alignment.sta_start_m, rec.alignment.sta_end_m());
     let passes = members
         .iter()
         .map(|&(p, _)| {
-            let on = roads::project(trajectory, ranges[p], &projector);
+            let on = roads::project(trajectory, ranges[p], &projector, whole);
             let stations =
                 (on.points.first().map_or(f64::NAN, |x| x.0), on.points.last().map_or(f64::NAN, |x| x.0));
             let single = members.len() == 1;

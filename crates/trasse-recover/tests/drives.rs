@@ -323,6 +323,33 @@ fn a_stop_on_the_road_is_neither_a_connector_nor_shape() {
     }
 }
 
+/// The longest pass does not cover the whole road: out from 250 m on (its start not
+/// logged), back after a gap over the road's last 900 m to its start. The road is the
+/// union of its passes, 0 m to the end, not the longest pass's stretch (other passes
+/// extend a road by up to 300 m at either end of its longest), with the design's
+/// elements: where a pass ends, its drift from its lane offset does not step the line.
+#[test]
+fn a_road_covers_what_any_of_its_passes_drove() {
+    for seed in 1..=4 {
+        let d = drives::there_and_back(seed);
+        let per_m = d.passes[0].samples.1 as f64 / d.roads[0].length_m();
+        let back = d.passes[1].samples.0;
+        let d = d.without(back..back + (900.0 * per_m) as usize).from_sample((250.0 * per_m) as usize);
+        let rec = run(&d, PassesMode::Merged);
+        assert_eq!(rec.roads.len(), 1, "seed {seed}: {:?}", kinds(&rec));
+        let a = &rec.roads[0].alignment;
+        let truth = d.reference_line(0);
+        assert!(
+            a.length_m() > truth.length_m() - 100.0,
+            "seed {seed}: {:.0} of {:.0} m",
+            a.length_m(),
+            truth.length_m()
+        );
+        let (err, same) = radius_error_percent(&truth, a);
+        assert!(same && err < 0.3, "seed {seed}: {err:.3} %, {:?}", compare(&truth, a).extra);
+    }
+}
+
 #[test]
 fn a_drive_without_manoeuvres_is_recovered_as_before() {
     let d = drives::loop_once(3);

@@ -175,9 +175,29 @@ pub(crate) struct Projected {
     pub forward: bool,
 }
 
+/// `chain` with tangents of `by_m` before its start and after its end: the other
+/// passes of a road that drive beyond its longest pass are projected onto those.
+pub(crate) fn extended(chain: &Alignment, by_m: f64) -> Alignment {
+    use trasse_core::alignment::ElementSpec;
+    let first = chain.elements[0].start;
+    let (te, tn) = trasse_core::angle::azimuth_to_unit(first.heading_rad);
+    let start = Pose::new(first.easting_m - by_m * te, first.northing_m - by_m * tn, first.heading_rad);
+    let mut specs = vec![ElementSpec::Line { length_m: by_m }];
+    specs.extend(chain.elements.iter().map(ElementSpec::of));
+    specs.push(ElementSpec::Line { length_m: by_m });
+    Alignment::from_chain(chain.name.clone(), start, chain.sta_start_m - by_m, &specs)
+        .unwrap_or_else(|_| chain.clone())
+}
+
 /// Projects the pass's epochs onto the chain of `projector`, keeping those whose foot
-/// lies inside it.
-pub(crate) fn project(traj: &Trajectory, range: (usize, usize), projector: &Projector<'_>) -> Projected {
+/// lies inside it; its lane offset and σ come from the points whose stations lie in
+/// `core_m` (the chain's own stretch, when the chain is [`extended`]).
+pub(crate) fn project(
+    traj: &Trajectory,
+    range: (usize, usize),
+    projector: &Projector<'_>,
+    core_m: (f64, f64),
+) -> Projected {
     let mut points: Vec<(f64, f64, TrajectoryEpoch)> = traj.epochs[range.0..range.1]
         .iter()
         .filter(|x| x.easting_m.is_finite() && x.northing_m.is_finite())
@@ -192,13 +212,29 @@ pub(crate) fn project(traj: &Trajectory, range: (usize, usize), projector: &Proj
     let mean = |s: &[(f64, f64, TrajectoryEpoch)]| s.iter().map(|x| x.0).sum::<f64>() / s.len().max(1) as f64;
     let forward = mean(&points[points.len() - k..]) >= mean(&points[..k]);
     points.sort_by(|a, b| a.0.total_cmp(&b.0));
-    let mut offsets: Vec<f64> = points.iter().map(|p| p.1).collect();
+    let in_core = |p: &&(f64, f64, TrajectoryEpoch)| p.0 >= core_m.0 && p.0 <= core_m.1;
+    let mut offsets: Vec<f64> = points.iter().filter(in_core).map(|p| p.1).collect();
     let offset_m = super::median(&mut offsets).unwrap_or(0.0);
-    let resid: Vec<f64> = points.iter().map(|p| p.1 - offset_m).collect();
+    let resid: Vec<f64> = points.iter().filter(in_core).map(|p| p.1 - offset_m).collect();
     let n = resid.len().max(1) as f64;
     let var = resid.iter().map(|r| r * r).sum::<f64>() / n;
     let tau = crate::autocorr::integrated_autocorrelation_time(&resid);
     Projected { points, offset_m, offset_sigma_m: (var * tau / n).sqrt(), spread_m: var.sqrt(), forward }
+}
+
+/// Drops from a pass projected onto an [`extended`] chain its points beyond the chain's
+/// own stretch `core_m` that lie within `margin_m` of the pass's ends: a pass's first
+/// and last metres are the way into and out of a manoeuvre, whose bends the splitting
+/// trimmed from each pass differently; beyond the road's longest pass they would be
+/// the road's ends (a spiral into a junction turn), inside it they are averaged away.
+pub(crate) fn trim_beyond(pass: &mut Projected, core_m: (f64, f64), margin_m: f64) {
+    let (Some(first), Some(last)) = (pass.points.first().map(|p| p.0), pass.points.last().map(|p| p.0))
+    else {
+        return;
+    };
+    pass.points.retain(|p| {
+        (p.0 >= core_m.0 && p.0 <= core_m.1) || (p.0 >= first + margin_m && p.0 <= last - margin_m)
+    });
 }
 
 /// The centre of the driven lanes: the mean of the lane offsets, each lane (offsets

@@ -167,6 +167,21 @@ impl MultiPassDrive {
         d
     }
 
+    /// The drive from sample `first` on (its start not logged).
+    pub fn from_sample(&self, first: usize) -> MultiPassDrive {
+        let mut d = self.keep(|i| i >= first);
+        let t0 = d.time_s.first().copied().unwrap_or(0.0);
+        for t in &mut d.time_s {
+            *t -= t0;
+        }
+        d
+    }
+
+    /// The drive without the samples `range` (positions missing there: a gap).
+    pub fn without(&self, range: std::ops::Range<usize>) -> MultiPassDrive {
+        self.keep(|i| !range.contains(&i))
+    }
+
     /// The samples `keep` says, with the passes' and connectors' ranges mapped.
     fn keep(&self, keep: impl Fn(usize) -> bool) -> MultiPassDrive {
         let n = self.time_s.len();
