@@ -350,6 +350,57 @@ fn a_road_covers_what_any_of_its_passes_drove() {
     }
 }
 
+/// Real designs the simulator's roads were not drawn from (`../shared/data/real/`:
+/// STN01's Asse_BP, BC001's and InfraModel's longest alignments), driven there and back
+/// in their two lanes: one road and the U-turn each, lane offsets within 0.2 m, and
+/// the merged road at least as close to the design as the worse single pass.
+#[test]
+fn real_designs_driven_there_and_back_are_one_road_each() {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/data/real/landxml");
+    if !dir.is_dir() {
+        eprintln!("skipping: {} not found", dir.display());
+        return;
+    }
+    let mut checked = 0;
+    for file in ["STN01_Alignment_exchange.xml", "BC001_Alignment.xml", "InfraModel_M3_RS-CL.tg.xml"] {
+        let designs = trasse_export_landxml::read_file(dir.join(file)).expect("the design reads");
+        let Some(design) = designs.into_iter().max_by(|a, b| a.length_m().total_cmp(&b.length_m())) else {
+            continue;
+        };
+        // BC001's 17.8 km once (it takes most of the test's time), the others twice.
+        let seeds = if design.length_m() > 5000.0 { 1..=1 } else { 1..=2 };
+        for seed in seeds {
+            let d = drives::there_and_back_on(&design, seed);
+            let rec = run(&d, PassesMode::Merged);
+            let what = format!("{file}:{} seed {seed}", design.name);
+            assert_eq!((rec.roads.len(), kinds(&rec)), (1, vec![ConnectorKind::UTurn]), "{what}");
+            for (p, t) in rec.layout.passes.iter().zip(&d.passes) {
+                assert!((p.lane_offset_m - t.lane_offset_m).abs() < 0.2, "{what}: lane {p:?}, truth {t:?}");
+            }
+            // Judged by the shape (lateral RMS from the design line), not by the largest
+            // radius error: BC001's 132 elements of 24–215 m are segmented differently
+            // by every fit (recovery's model selection, issue 15).
+            let lateral = |truth: &Alignment, found: &Alignment| compare(truth, found).lateral.rms_m;
+            let merged = lateral(&d.reference_line(0), &rec.roads[0].alignment);
+            let single = run(&d, PassesMode::Separate);
+            let lane = |p: usize| drives::offset_alignment(&d.roads[0], d.passes[p].lane_offset_m);
+            let worse_single =
+                (0..2).map(|p| lateral(&lane(p), &single.roads[p].alignment)).fold(0.0, f64::max);
+            eprintln!(
+                "{what}: {:.0} m, lateral RMS from the design merged {:.4} m, worse single pass {worse_single:.4} m",
+                design.length_m(),
+                merged
+            );
+            assert!(
+                merged <= worse_single + 0.002,
+                "{what}: merged {merged:.4} m, single {worse_single:.4} m"
+            );
+            checked += 1;
+        }
+    }
+    assert!(checked >= 5, "{checked} drives");
+}
+
 #[test]
 fn a_drive_without_manoeuvres_is_recovered_as_before() {
     let d = drives::loop_once(3);

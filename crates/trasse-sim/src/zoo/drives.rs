@@ -412,17 +412,35 @@ pub fn there_and_back(seed: u64) -> MultiPassDrive {
     specs.extend(curve(100.0, 300.0, -600.0));
     specs.push(line(300.0));
     let base = chain_track("there-and-back", 60.0, &specs).alignment;
-    let end = base.sta_end_m();
-    let p = base.pose_at(end);
+    let speed = rng.random_range(12.0..18.0);
+    there_and_back_along(&base, "there-and-back", speed, &mut rng)
+}
+
+/// `road` (any centre line: a real design, say) driven out in the right-hand lane,
+/// turned round with a U-turn at its end and driven back in the other lane, at 12–18
+/// m/s drawn from `seed`.
+pub fn there_and_back_on(road: &Alignment, seed: u64) -> MultiPassDrive {
+    let mut rng = stream(seed, "there-and-back-on");
+    let speed = rng.random_range(12.0..18.0);
+    there_and_back_along(road, &format!("{}-there-and-back", road.name), speed, &mut rng)
+}
+
+fn there_and_back_along(
+    road: &Alignment,
+    name: &str,
+    speed_mps: f64,
+    rng: &mut ChaCha8Rng,
+) -> MultiPassDrive {
+    let (start, end) = (road.sta_start_m, road.sta_end_m());
+    let p = road.pose_at(end);
     let back = Pose::new(p.easting_m, p.northing_m, p.heading_rad + std::f64::consts::PI);
     let turn = hermite(beside(p, RIGHT_LANE_M), beside(back, RIGHT_LANE_M), 30.0);
-    let speed = rng.random_range(12.0..18.0);
     let legs = [
-        Leg::Road { road: 0, from_m: 0.0, to_m: end, lane_m: RIGHT_LANE_M },
+        Leg::Road { road: 0, from_m: start, to_m: end, lane_m: RIGHT_LANE_M },
         Leg::Free { kind: ConnectorKind::UTurn, points: turn },
-        Leg::Road { road: 0, from_m: end, to_m: 0.0, lane_m: -RIGHT_LANE_M },
+        Leg::Road { road: 0, from_m: end, to_m: start, lane_m: -RIGHT_LANE_M },
     ];
-    drive("there-and-back", vec![base], &legs, speed, &mut rng)
+    drive(name, vec![road.clone()], &legs, speed_mps, rng)
 }
 
 /// A road driven out, then into a yard beside its end (a slow 400 m of turns about a
