@@ -19,9 +19,24 @@ fn shard_count(text: &str, var: &str) -> u32 {
     rest[..rest.find('"').expect("closing quote")].parse().expect("N is a number")
 }
 
-/// `trasse batch` takes the command's options: run with `--help` appended it prints
-/// its help (clap rejects unknown options before that).
-fn batch_accepts(options: &[&str]) {
+/// `trasse batch` takes the manifests' options with `--shard shard`: run with
+/// `--help` appended it prints its help (clap rejects unknown options and bad values
+/// before that).
+fn batch_accepts_shard(shard: &str) {
+    let options = [
+        "/data/drives",
+        "--out",
+        "/data/network",
+        "--db",
+        "/data/network/network.gpkg",
+        "--jobs",
+        "2",
+        "--quiet",
+        "--shard",
+        shard,
+        "--summary",
+        "s.json",
+    ];
     let out =
         Command::new(env!("CARGO_BIN_EXE_trasse")).arg("batch").args(options).arg("--help").output().unwrap();
     assert!(out.status.success(), "{options:?}: {}", String::from_utf8_lossy(&out.stderr));
@@ -48,20 +63,7 @@ fn the_kubernetes_indexed_job_runs_one_shard_per_index() {
         script.contains(mounts[0]["mountPath"].as_str().unwrap()),
         "the drives and outputs are on the volume"
     );
-    batch_accepts(&[
-        "/data/drives",
-        "--out",
-        "/data/network",
-        "--db",
-        "/data/network/network.gpkg",
-        "--jobs",
-        "2",
-        "--quiet",
-        "--shard",
-        "0/4",
-        "--summary",
-        "s.json",
-    ]);
+    batch_accepts_shard("0/4");
 }
 
 #[test]
@@ -77,18 +79,5 @@ fn the_slurm_array_runs_one_shard_per_task() {
     if let Ok(out) = Command::new("bash").arg("-n").arg(&path).output() {
         assert!(out.status.success(), "bash -n: {}", String::from_utf8_lossy(&out.stderr));
     }
-    batch_accepts(&[
-        "/data/drives",
-        "--out",
-        "/data/network",
-        "--db",
-        "/data/network/network.gpkg",
-        "--jobs",
-        "2",
-        "--quiet",
-        "--shard",
-        "3/4",
-        "--summary",
-        "s.json",
-    ]);
+    batch_accepts_shard("3/4");
 }

@@ -398,6 +398,19 @@ fn curve(transition_m: f64, arc_m: f64, r_m: f64) -> [ElementSpec; 3] {
     [clothoid(transition_m, 0.0, k), arc(arc_m, k), clothoid(transition_m, k, 0.0)]
 }
 
+/// A line of `before_m`, a curve (`curve(transition_m, arc_m, r_m)`) and a line of
+/// `after_m`: the simulated roads' usual shape.
+fn line_curve_line(
+    before_m: f64,
+    (transition_m, arc_m, r_m): (f64, f64, f64),
+    after_m: f64,
+) -> Vec<ElementSpec> {
+    let mut specs = vec![line(before_m)];
+    specs.extend(curve(transition_m, arc_m, r_m));
+    specs.push(line(after_m));
+    specs
+}
+
 fn road(name: &str, start: Pose, specs: &[ElementSpec]) -> Alignment {
     Alignment::from_chain(name, start, 0.0, specs).expect("a valid chain")
 }
@@ -406,9 +419,7 @@ fn road(name: &str, start: Pose, specs: &[ElementSpec]) -> Alignment {
 /// round with a U-turn at its end and driven back in the other lane.
 pub fn there_and_back(seed: u64) -> MultiPassDrive {
     let mut rng = stream(seed, "there-and-back");
-    let mut specs = vec![line(300.0)];
-    specs.extend(curve(80.0, 250.0, 400.0));
-    specs.push(line(400.0));
+    let mut specs = line_curve_line(300.0, (80.0, 250.0, 400.0), 400.0);
     specs.extend(curve(100.0, 300.0, -600.0));
     specs.push(line(300.0));
     let base = chain_track("there-and-back", 60.0, &specs).alignment;
@@ -448,9 +459,7 @@ fn there_and_back_along(
 /// other lane.
 pub fn yard_visit(seed: u64) -> MultiPassDrive {
     let mut rng = stream(seed, "yard-visit");
-    let mut specs = vec![line(400.0)];
-    specs.extend(curve(80.0, 200.0, 500.0));
-    specs.push(line(300.0));
+    let specs = line_curve_line(400.0, (80.0, 200.0, 500.0), 300.0);
     let base = chain_track("yard-visit", 120.0, &specs).alignment;
     let end = base.sta_end_m();
     let p = base.pose_at(end);
@@ -495,27 +504,21 @@ pub fn yard_visit(seed: u64) -> MultiPassDrive {
 /// deflections, a left turn through it).
 pub fn three_roads(seed: u64) -> MultiPassDrive {
     let mut rng = stream(seed, "three-roads");
-    let mut s1 = vec![line(350.0)];
-    s1.extend(curve(60.0, 150.0, 350.0));
-    s1.push(line(300.0));
+    let s1 = line_curve_line(350.0, (60.0, 150.0, 350.0), 300.0);
     let r1 = chain_track("road-1", 90.0, &s1).alignment;
     let quarter = std::f64::consts::FRAC_PI_2;
     let (junction, q) = chain_path(
         beside(r1.pose_at(r1.sta_end_m()), RIGHT_LANE_M),
         &[line(5.0), arc(15.0 * quarter, -1.0 / 15.0), line(5.0)],
     );
-    let mut s2 = vec![line(300.0)];
-    s2.extend(curve(80.0, 200.0, -500.0));
-    s2.push(line(300.0));
+    let s2 = line_curve_line(300.0, (80.0, 200.0, -500.0), 300.0);
     let r2 = road("road-2", beside(q, -RIGHT_LANE_M), &s2);
     let (eighth, half) = (std::f64::consts::FRAC_PI_4, std::f64::consts::PI);
     let (round, q) = chain_path(
         beside(r2.pose_at(r2.sta_end_m()), RIGHT_LANE_M),
         &[arc(20.0 * eighth, -1.0 / 20.0), arc(18.0 * half, 1.0 / 18.0), arc(20.0 * eighth, -1.0 / 20.0)],
     );
-    let mut s3 = vec![line(400.0)];
-    s3.extend(curve(60.0, 200.0, 300.0));
-    s3.push(line(200.0));
+    let s3 = line_curve_line(400.0, (60.0, 200.0, 300.0), 200.0);
     let r3 = road("road-3", beside(q, -RIGHT_LANE_M), &s3);
     let speed = rng.random_range(12.0..18.0);
     let legs = [
@@ -549,15 +552,11 @@ fn left_turn(turn_rad: f64) -> [ElementSpec; 3] {
 /// two lines are solved for, so that the block closes exactly.
 pub fn round_the_block(seed: u64) -> MultiPassDrive {
     let mut rng = stream(seed, "round-the-block");
-    let mut s1 = vec![line(350.0)];
-    s1.extend(curve(60.0, 150.0, 350.0));
-    s1.push(line(300.0));
+    let s1 = line_curve_line(350.0, (60.0, 150.0, 350.0), 300.0);
     let r1 = road("road-1", Pose::new(500_000.0, 5_400_000.0, 90f64.to_radians()), &s1);
     let (turn_1, q) =
         chain_path(beside(r1.pose_at(r1.sta_end_m()), RIGHT_LANE_M), &left_turn(100f64.to_radians()));
-    let mut s2 = vec![line(300.0)];
-    s2.extend(curve(80.0, 200.0, -500.0));
-    s2.push(line(300.0));
+    let s2 = line_curve_line(300.0, (80.0, 200.0, -500.0), 300.0);
     let r2 = road("road-2", beside(q, -RIGHT_LANE_M), &s2);
     let (eighth, deg) = (std::f64::consts::FRAC_PI_4, 1f64.to_radians());
     let (round, q) = chain_path(
@@ -608,17 +607,13 @@ pub fn round_the_block(seed: u64) -> MultiPassDrive {
 /// divides the two roads.
 pub fn stop_at_a_fork(seed: u64) -> MultiPassDrive {
     let mut rng = stream(seed, "stop-at-a-fork");
-    let mut s1 = vec![line(300.0)];
-    s1.extend(curve(60.0, 180.0, -450.0));
-    s1.push(line(300.0));
+    let s1 = line_curve_line(300.0, (60.0, 180.0, -450.0), 300.0);
     let r1 = road("road-1", Pose::new(500_000.0, 5_400_000.0, 20f64.to_radians()), &s1);
     let (fork, q) = chain_path(
         beside(r1.pose_at(r1.sta_end_m()), RIGHT_LANE_M),
         &[arc(15.0 * std::f64::consts::FRAC_PI_4, -1.0 / 15.0), line(5.0)],
     );
-    let mut s2 = vec![line(350.0)];
-    s2.extend(curve(70.0, 200.0, 600.0));
-    s2.push(line(250.0));
+    let s2 = line_curve_line(350.0, (70.0, 200.0, 600.0), 250.0);
     let r2 = road("road-2", beside(q, -RIGHT_LANE_M), &s2);
     let speed = rng.random_range(12.0..18.0);
     let legs = [
