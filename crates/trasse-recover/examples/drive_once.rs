@@ -1,7 +1,8 @@
 //! One multi-pass drive of `trasse_sim::zoo::drives` through `recover_drive`, printed:
 //! `cargo run --release -p trasse-recover --example drive_once -- there-and-back 1 [merged|separate|whole] [gm1.0,every10,untimed10]`
 //! (the last: a Gauss–Markov error of σ 1 m, τ 100 s added; every 10th sample; a
-//! position every 10 m without times). With `DRIVE_CSV=PATH` in the environment the
+//! position every 10 m without times). Kind `design` drives the longest alignment of
+//! the LandXML file `DESIGN=PATH` there and back. With `DRIVE_CSV=PATH` in the environment the
 //! series is also written as a trajectory CSV (for `trasse recover`).
 
 use trasse_recover::{recover_drive, PassesMode, RecoverOptions};
@@ -23,6 +24,13 @@ fn main() {
         "round-the-block" => drives::round_the_block(seed),
         "stop-at-a-fork" => drives::stop_at_a_fork(seed),
         "day-1" | "day-2" => drives::two_days(seed)[usize::from(kind == "day-2")].clone(),
+        // The longest alignment of the LandXML file DESIGN, driven there and back.
+        "design" => {
+            let path = std::env::var("DESIGN").expect("DESIGN=path/to/design.xml");
+            let designs = trasse_export_landxml::read_file(&path).expect("the design reads");
+            let longest = designs.into_iter().max_by(|a, b| a.length_m().total_cmp(&b.length_m()));
+            drives::there_and_back_on(&longest.expect("an alignment"), seed)
+        }
         "stop-on-road" => {
             let d = drives::there_and_back(seed);
             let at = d.passes[0].samples.1 / 3;
