@@ -17,7 +17,10 @@ table, and whose files are all in DIR, is skipped. \
 A failing drive never stops the others. An interrupted run leaves the database as of the last committed \
 drive; run again to finish. Writes the run summary to DIR/batch-summary-<time>-<pid>.json and its copy DIR/batch-summary.json (or to \
 --summary) and exits 1 when any drive failed. Concurrent runs on one --db take turns on it (a lock file .<db name>.lock beside the database); \
-temporary files of killed runs are removed. --jobs is capped at 8 per CPU.\n\nExample:\n  trasse batch drives/ --out network/ --jobs 2"
+temporary files of killed runs are removed. --jobs is capped at 8 per CPU. With --shard I/N the run takes only the drives whose \
+drive id falls in shard I of N (a stable hash of the id), so that N workers — a Kubernetes Indexed Job, a Slurm array, see \
+examples/cluster/ — convert every drive exactly once.\n\nExamples:\n  trasse batch drives/ --out network/ --jobs 2\n  \
+trasse batch drives/ --out network/ --shard \"$SLURM_ARRAY_TASK_ID/4\""
 )]
 pub struct Args {
     /// Directory searched (recursively) for drives
