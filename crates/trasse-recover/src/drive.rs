@@ -245,7 +245,19 @@ fn road(
     road_index: usize,
     options: &RecoverOptions,
 ) -> Result<RoadResult> {
-    let first = part(trajectory, ranges[members[0].0]);
+    // Which ends of the road a manoeuvre borders (the drive's own start and end do
+    // not), in the direction of its longest pass, which its chain runs: a pass's
+    // start is at the road's start when it drove that way, else at its end.
+    let n = trajectory.epochs.len();
+    let ends_of = |&(p, along): &(usize, bool)| {
+        let (after, before) = (ranges[p].0 > 0, ranges[p].1 < n);
+        if along {
+            (after, before)
+        } else {
+            (before, after)
+        }
+    };
+    let first = tight_ends_trimmed(part(trajectory, ranges[members[0].0]), ends_of(&members[0]));
     let rec = if members.len() == 1 {
         recover(&first, options)?
     } else {
@@ -286,7 +298,12 @@ fn road(
         let sigma = projected.iter().map(|p| p.spread_m).fold(MIN_SIGMA_M, f64::max);
         let merged =
             roads::merge(&projected, &reference, centre, spacing_m(&first), sigma, trajectory.crs.clone());
-        let mut merged = Trajectory { height_datum: trajectory.height_datum, ..merged };
+        let beside_manoeuvre =
+            members.iter().map(ends_of).fold((false, false), |a, b| (a.0 || b.0, a.1 || b.1));
+        let mut merged = tight_ends_trimmed(
+            Trajectory { height_datum: trajectory.height_datum, ..merged },
+            beside_manoeuvre,
+        );
         // Stations in the direction the road was first driven.
         let earliest = members.iter().min_by_key(|m| m.0).expect("a road has passes");
         if !earliest.1 {
@@ -318,6 +335,71 @@ fn road(
     Ok((rec, passes))
 }
 
+/// Radius below which the end of a road's series is what the splitting left of the
+/// manoeuvre beside it, m (the splitting's own limit for the bends next to one).
+const END_TIGHT_R_M: f64 = 50.0;
+/// How far from either end of a road's series tight bends are looked for, m.
+const END_TIGHT_REACH_M: f64 = 30.0;
+
+/// `t` without what it holds of a manoeuvre at the ends `ends` says (start, end) a
+/// manoeuvre borders: where the track bends tighter than [`END_TIGHT_R_M`] within
+/// [`END_TIGHT_REACH_M`] of such an end (three points
+/// a chord apart, the chord 5 m or two spacings), the positions up to one chord beyond
+/// the tightest bend go. The splitting's windows see a turn only once half of them
+/// lies on it, and a fused trajectory rounds a turn's start: a road once began with
+/// 2 m of R 27 m after 28 m of R 215 m of its junction turn, which the first fit
+/// missed by 13× the noise and recovery refitted twice over.
+fn tight_ends_trimmed(t: Trajectory, ends: (bool, bool)) -> Trajectory {
+    let n = t.epochs.len();
+    if n < 10 || ends == (false, false) {
+        return t;
+    }
+    let chord = (2.0 * spacing_m(&t)).max(5.0);
+    let mut along = vec![0.0; n];
+    for i in 1..n {
+        let (a, b) = (&t.epochs[i - 1], &t.epochs[i]);
+        let step = (b.easting_m - a.easting_m).hypot(b.northing_m - a.northing_m);
+        along[i] = along[i - 1] + if step.is_finite() { step } else { 0.0 };
+    }
+    let total = along[n - 1];
+    if total < 4.0 * (END_TIGHT_REACH_M + chord) {
+        return t;
+    }
+    // Curvature of the circle through the points a chord before and after `i`.
+    let at = |s: f64| along.partition_point(|&x| x < s).min(n - 1);
+    let tight = |i: usize| {
+        let (a, c) = (at(along[i] - chord), at(along[i] + chord));
+        if a == i || c == i {
+            return false;
+        }
+        let p = |k: usize| (t.epochs[k].easting_m, t.epochs[k].northing_m);
+        let (pa, pb, pc) = (p(a), p(i), p(c));
+        let cross = (pb.0 - pa.0) * (pc.1 - pa.1) - (pb.1 - pa.1) * (pc.0 - pa.0);
+        let sides = (pb.0 - pa.0).hypot(pb.1 - pa.1)
+            * (pc.0 - pb.0).hypot(pc.1 - pb.1)
+            * (pc.0 - pa.0).hypot(pc.1 - pa.1);
+        sides > 0.0 && 2.0 * cross.abs() / sides > 1.0 / END_TIGHT_R_M
+    };
+    let start = (0..n).take_while(|&i| ends.0 && along[i] <= END_TIGHT_REACH_M).filter(|&i| tight(i)).last();
+    let end = (0..n)
+        .rev()
+        .take_while(|&i| ends.1 && total - along[i] <= END_TIGHT_REACH_M)
+        .filter(|&i| tight(i))
+        .last();
+    let from = start.map_or(0, |i| at(along[i] + chord));
+    let to = end.map_or(n, |i| at(along[i] - chord) + 1);
+    if from == 0 && to == n || from >= to {
+        return t;
+    }
+    log::debug!(
+        target: "trasse_recover::decisions",
+        "road series: {:.1} m and {:.1} m of tight bends at its ends left out",
+        along[from],
+        total - along[to - 1]
+    );
+    Trajectory { epochs: t.epochs[from..to].to_vec(), ..t }
+}
+
 /// Median distance between consecutive positions, m (at least 0.2 m).
 fn spacing_m(t: &Trajectory) -> f64 {
     let mut steps: Vec<f64> = t
@@ -332,4 +414,62 @@ fn spacing_m(t: &Trajectory) -> f64 {
 /// [`crate::segment::median`] (reordering `v`), `None` for no values.
 fn median(v: &mut [f64]) -> Option<f64> {
     (!v.is_empty()).then(|| crate::segment::median(v))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::tight_ends_trimmed;
+    use trasse_core::alignment::ElementSpec;
+    use trasse_core::{Alignment, Pose, Trajectory, TrajectoryEpoch, TrajectorySource};
+
+    /// Positions every metre along `specs`.
+    fn series(specs: &[ElementSpec]) -> Trajectory {
+        let a = Alignment::from_chain("t", Pose::new(0.0, 0.0, 1.0), 0.0, specs).unwrap();
+        let epochs = a
+            .sample(1.0)
+            .iter()
+            .map(|s| TrajectoryEpoch {
+                time_s: f64::NAN,
+                easting_m: s.pose.easting_m,
+                northing_m: s.pose.northing_m,
+                height_m: f64::NAN,
+                heading_rad: f64::NAN,
+                speed_mps: f64::NAN,
+                sigma_e_m: f64::NAN,
+                sigma_n_m: f64::NAN,
+                source: TrajectorySource::External,
+            })
+            .collect();
+        Trajectory { crs: None, gps_week: None, height_datum: Default::default(), epochs }
+    }
+
+    /// Length of a series, m.
+    fn length_m(t: &Trajectory) -> f64 {
+        t.epochs
+            .windows(2)
+            .map(|w| (w[1].easting_m - w[0].easting_m).hypot(w[1].northing_m - w[0].northing_m))
+            .sum()
+    }
+
+    #[test]
+    fn a_turns_rest_at_an_end_beside_a_manoeuvre_goes_and_nothing_else() {
+        // 6 m of an R 20 m turn before 400 m of line, and a line ending in an R 200 m bend.
+        let specs = [
+            ElementSpec::Arc { length_m: 6.0, curvature_per_m: 1.0 / 20.0 },
+            ElementSpec::Line { length_m: 400.0 },
+            ElementSpec::Arc { length_m: 20.0, curvature_per_m: -1.0 / 200.0 },
+        ];
+        let t = series(&specs);
+        let total = length_m(&t);
+        let trimmed = tight_ends_trimmed(t.clone(), (true, true));
+        let cut = total - length_m(&trimmed);
+        assert!((6.0..16.0).contains(&cut), "{cut:.1} m cut: the R 20 m turn and a chord");
+        let first = &trimmed.epochs[0];
+        assert!(first.easting_m.hypot(first.northing_m) > 6.0, "it starts past the turn");
+        // Not where no manoeuvre borders the end (the drive's own start), and an
+        // R 200 m bend is the road's.
+        assert_eq!(tight_ends_trimmed(t.clone(), (false, true)).epochs.len(), t.epochs.len());
+        let straight = series(&specs[1..]);
+        assert_eq!(tight_ends_trimmed(straight.clone(), (true, true)).epochs.len(), straight.epochs.len());
+    }
 }
