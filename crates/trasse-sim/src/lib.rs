@@ -75,6 +75,9 @@ pub struct SimOptions {
     pub van: VanProfile,
     /// The GNSS receiver's error process (default: today's receiver).
     pub gnss: GnssErrorOptions,
+    /// Scale-factor error of the yaw gyro (output = (1 + this)·rate + bias + noise),
+    /// default 0: a MEMS gyro's is 0.1–1 %.
+    pub gyro_scale_error: f64,
 }
 
 impl Default for SimOptions {
@@ -90,6 +93,7 @@ impl Default for SimOptions {
             sbet_rate_hz: 50.0,
             van: VanProfile::nominal(),
             gnss: GnssErrorOptions::default(),
+            gyro_scale_error: 0.0,
         }
     }
 }
@@ -112,6 +116,12 @@ fn stream(seed: u64, id: u64) -> ChaCha8Rng {
 
 fn check_options(o: &SimOptions) -> Result<(), SimError> {
     o.gnss.check().map_err(SimError::Option)?;
+    if !(o.gyro_scale_error.is_finite() && o.gyro_scale_error.abs() <= 0.05) {
+        return Err(SimError::Option(format!(
+            "gyro scale error must be within ±0.05 (5 %), got {}",
+            o.gyro_scale_error
+        )));
+    }
     if let Some(m) = o.minutes {
         // Below 0.1 min (6 s) the IMU, which starts up to 0.8 s late, would log almost nothing.
         if !(m.is_finite() && m >= 0.1) {
@@ -154,13 +164,14 @@ pub fn simulate_drive(track: &Track, options: &SimOptions, out_dir: &Path) -> Re
     let plan = motion::plan::plan_drive(track.length_m(), options.minutes, &mut stream(seed, STREAM_PLAN));
     let drive = Drive::new(track, plan, options.start_time_s)?;
     let van = &options.van;
-    let err = SensorErrors::draw_with(
+    let mut err = SensorErrors::draw_with(
         van,
         drive.t0_s,
         drive.duration_s(),
         &options.gnss,
         &mut stream(seed, STREAM_ERRORS),
     );
+    err.gyro_scale_error = options.gyro_scale_error;
     let mut staging = Staging::new(out_dir)?;
 
     let mut abs_result = None;

@@ -211,6 +211,10 @@ pub struct SensorErrors {
     pub gyro_bias_deg_s: [f64; 3],
     /// Bias instability as a random walk, deg/s per √s (0.0025 °/s per √1200 s, §6.4).
     pub gyro_bias_rw_deg_s_per_sqrt_s: f64,
+    /// Scale-factor error of the z (yaw) gyro: it reads (1 + this)·rate (0 unless the
+    /// simulation options set one).
+    #[serde(default)]
+    pub gyro_scale_error: f64,
     /// White rate noise per 100 Hz sample (σ), deg/s: angle random walk 0.035 °/√h
     /// (table 5.1) = 5.83e-4 °/√s, × √100 Hz.
     pub gyro_noise_deg_s: f64,
@@ -326,6 +330,7 @@ impl SensorErrors {
             gyro_noise_deg_s: GYRO_ARW_DEG_PER_SQRT_H / 60.0 * (1.0 / IMU_INTERVAL_S).sqrt(),
             accel_bias_mps2,
             accel_scale_error,
+            gyro_scale_error: 0.0,
             accel_noise_mps2: 0.006,
             imu_temp_start_c: 22.0 + rng.random_range(0.0..1.0),
             imu_clock,

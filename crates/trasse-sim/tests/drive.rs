@@ -157,12 +157,13 @@ fn gyro_integrates_to_the_heading_change_minus_the_modelled_bias() {
 /// Across the there-and-back track's U-turn (R 10 m arcs: the yaw rate jumps by up to
 /// 46°/s at their joins) the gyro, bias removed, integrates to the heading change to
 /// hundredths of a degree: it reads the mean rate over each sample (point samples of
-/// the jumps once put the integral 0.7–0.9° off, and the fused back pass metres off).
+/// the jumps once put the integral 0.7–0.9° off, and the fused back pass metres off);
+/// with a scale-factor error set, to (1 + e) times it.
 #[test]
 fn gyro_integrates_across_a_u_turn_of_curvature_jumps() {
     let track = load_track(&common::example_track("there-and-back.toml")).unwrap();
-    for seed in [1, 2] {
-        let (dir, _, truth) = common::simulate(&track, &opts(seed));
+    for (seed, scale) in [(1, 0.0), (2, 0.0), (3, 0.005)] {
+        let (dir, _, truth) = common::simulate(&track, &SimOptions { gyro_scale_error: scale, ..opts(seed) });
         let imu = read_motion(&dir.path().join("drive/MOTION1.TXT"));
         let tight: Vec<f64> =
             truth.samples.iter().filter(|s| s.yaw_rate_rad_s.abs() > 0.2).map(|s| s.time_s).collect();
@@ -191,9 +192,12 @@ fn gyro_integrates_across_a_u_turn_of_curvature_jumps() {
         // heading there is exact at any time; counter-clockwise gyro, clockwise azimuth.
         let want_deg = -trasse_core::angle::wrap_pi(heading(span.1) - heading(span.0)).to_degrees();
         assert!((want_deg.abs() - 180.0).abs() < 1e-3, "a U-turn: {want_deg}°");
+        // With a scale-factor error the gyro reads (1 + e) times the turn.
+        let want_deg = want_deg * (1.0 + scale);
+        assert_eq!(truth.errors.gyro_scale_error, scale);
         assert!(
             (trasse_core::angle::wrap_pi((turned - want_deg).to_radians())).to_degrees().abs() < 0.02,
-            "seed {seed}: gyro {turned:.3}° against {want_deg:.3}°"
+            "seed {seed}, scale error {scale}: gyro {turned:.3}° against {want_deg:.3}°"
         );
     }
 }

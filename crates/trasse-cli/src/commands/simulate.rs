@@ -67,6 +67,9 @@ pub struct Args {
     /// GNSS: multipath jumps of 2–10 m for 5–30 s, one every 2 minutes on average
     #[arg(long)]
     pub gnss_multipath: bool,
+    /// Scale-factor error of the yaw gyro, e.g. 0.003 for 0.3 % (default 0)
+    #[arg(long, value_name = "FRACTION", default_value_t = 0.0)]
+    pub gyro_scale_error: f64,
 }
 
 /// Bad input from the simulator becomes [`BadInput`] (exit code 2).
@@ -129,6 +132,7 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
             outage_s: args.gnss_outage,
             multipath: args.gnss_multipath.then(trasse_sim::MultipathOptions::default),
         },
+        gyro_scale_error: args.gyro_scale_error,
         ..SimOptions::default()
     };
     let summary = trasse_sim::simulate_drive(&track, &options, &args.out).map_err(sim_error)?;

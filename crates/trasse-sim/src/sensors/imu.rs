@@ -102,8 +102,9 @@ pub fn write_motion(
             g * cos_p + s.speed_mps * s.speed_mps * s.vertical_curvature_per_m,
         ];
         let mut ch = [0.0f64; 6];
+        let gyro_scale = [1.0, 1.0, 1.0 + err.gyro_scale_error];
         for i in 0..3 {
-            ch[i] = gyro[i] + bias[i] + err.gyro_noise_deg_s * normal(rng);
+            ch[i] = gyro_scale[i] * gyro[i] + bias[i] + err.gyro_noise_deg_s * normal(rng);
             let f = ACCEL_CHANNEL_SIGN[i] * (1.0 + err.accel_scale_error[i]) * force[i];
             ch[3 + i] = f + err.accel_bias_mps2[i] + err.accel_noise_mps2 * normal(rng);
         }
