@@ -16,15 +16,15 @@ fn track() -> PathBuf {
 }
 
 fn simulate(dir: &Path, seed: u64) {
-    let out = trasse(&[
-        "simulate",
-        "--track",
-        track().to_str().unwrap(),
-        "--out",
-        dir.to_str().unwrap(),
-        "--seed",
-        &seed.to_string(),
-    ]);
+    simulate_with(dir, seed, &[]);
+}
+
+fn simulate_with(dir: &Path, seed: u64, options: &[&str]) {
+    let (seed, track) = (seed.to_string(), track());
+    let mut args =
+        vec!["simulate", "--track", track.to_str().unwrap(), "--out", dir.to_str().unwrap(), "--seed", &seed];
+    args.extend_from_slice(options);
+    let out = trasse(&args);
     assert!(out.status.success(), "simulate: {}", String::from_utf8_lossy(&out.stderr));
 }
 
@@ -175,26 +175,54 @@ fn the_fused_there_and_back_is_one_road_with_its_lanes() {
         let tmp = tempfile::tempdir().unwrap();
         let drive = tmp.path().join("drive");
         simulate(&drive, seed);
-        let out_dir = tmp.path().join("out");
-        let out = trasse(&[
-            "convert",
-            drive.to_str().unwrap(),
-            "--out",
-            out_dir.to_str().unwrap(),
-            "--json",
-            "--format",
-            "landxml",
-        ]);
-        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
-        let summary: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
-        let kinds: Vec<&str> =
-            summary["connectors"].as_array().unwrap().iter().map(|c| c["kind"].as_str().unwrap()).collect();
-        assert_eq!(kinds, ["u_turn"], "seed {seed}: {summary}");
-        assert_eq!(summary["roads"].as_array().unwrap().len(), 1, "seed {seed}: {summary}");
-        for (p, truth) in summary["passes"].as_array().unwrap().iter().zip([-1.75, 1.75]) {
-            let got = p["lane_offset_m"].as_f64().unwrap();
-            assert!((got - truth).abs() < 0.2, "seed {seed}: lane offset {got} m, truth {truth} m");
-        }
+        fused_is_one_road_with_its_lanes(&drive, tmp.path(), seed);
+    }
+}
+
+/// The same with a gyro whose scale factor is 0.5 % off (a MEMS gyro's): the U-turn's
+/// 400° of turning make that 2° of heading, which turned the way back 13 m off and
+/// swapped the lanes until the fusion estimated the error from the drive (its pilot
+/// pass, across the U-turn) and corrected it.
+#[test]
+fn a_gyro_scale_error_is_found_and_the_there_and_back_stays_one_road() {
+    for seed in [1, 2] {
+        let tmp = tempfile::tempdir().unwrap();
+        let drive = tmp.path().join("drive");
+        simulate_with(&drive, seed, &["--gyro-scale-error", "0.005"]);
+        let csv = tmp.path().join("t.csv");
+        let geo = trasse(&["georef", drive.to_str().unwrap(), "--out", csv.to_str().unwrap()]);
+        let said = String::from_utf8_lossy(&geo.stdout).to_string() + &String::from_utf8_lossy(&geo.stderr);
+        assert!(geo.status.success(), "{said}");
+        let at = said
+            .find("gyro scale-factor error estimated from the drive: +")
+            .unwrap_or_else(|| panic!("{said}"));
+        let percent: f64 = said[at..].split('+').nth(1).unwrap().split(' ').next().unwrap().parse().unwrap();
+        assert!((percent - 0.5).abs() < 0.1, "seed {seed}: {percent} % for 0.5 %");
+        fused_is_one_road_with_its_lanes(&drive, tmp.path(), seed);
+    }
+}
+
+/// `convert` of `drive` (fused): one road, the U-turn, lanes within 0.2 m of ∓1.75 m.
+fn fused_is_one_road_with_its_lanes(drive: &Path, tmp: &Path, seed: u64) {
+    let out_dir = tmp.join("out");
+    let out = trasse(&[
+        "convert",
+        drive.to_str().unwrap(),
+        "--out",
+        out_dir.to_str().unwrap(),
+        "--json",
+        "--format",
+        "landxml",
+    ]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let summary: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let kinds: Vec<&str> =
+        summary["connectors"].as_array().unwrap().iter().map(|c| c["kind"].as_str().unwrap()).collect();
+    assert_eq!(kinds, ["u_turn"], "seed {seed}: {summary}");
+    assert_eq!(summary["roads"].as_array().unwrap().len(), 1, "seed {seed}: {summary}");
+    for (p, truth) in summary["passes"].as_array().unwrap().iter().zip([-1.75, 1.75]) {
+        let got = p["lane_offset_m"].as_f64().unwrap();
+        assert!((got - truth).abs() < 0.2, "seed {seed}: lane offset {got} m, truth {truth} m");
     }
 }
 

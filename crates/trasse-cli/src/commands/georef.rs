@@ -116,6 +116,10 @@ fn summary(r: &GeorefReport, out: &std::path::Path) -> String {
                 s += &e.describe();
                 s.push('\n');
             }
+            if let Some(g) = f.describe_gyro_scale() {
+                s += &g;
+                s.push('\n');
+            }
         }
     }
     if !r.gaps.is_empty() {

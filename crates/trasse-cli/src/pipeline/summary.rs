@@ -111,6 +111,9 @@ pub fn notes(warnings: Vec<String>, d: &DriveDiagnostics, g: &GeorefReport) -> V
         if let Some(e) = &f.gnss_estimate {
             out.push(format!("georef: {}", e.describe()));
         }
+        if let Some(g) = f.describe_gyro_scale() {
+            out.push(format!("georef: {g}"));
+        }
     }
     if !g.gaps.is_empty() {
         out.push(format!("georef: {} ABS gaps bridged by the accelerometer", g.gaps.len()));

@@ -1,6 +1,9 @@
 //! GNSS fusion (beyond the thesis, pipeline.md §2): an error-state Kalman filter over
-//! `[E, N, ψ, b_g, s, g_E, g_N]` — grid position, grid heading, residual gyro bias,
-//! odometer scale error and the slowly wandering GNSS error — driven by dead reckoning
+//! `[E, N, ψ, b_g, s, g_E, g_N, s_g]` — grid position, grid heading, residual gyro bias,
+//! odometer scale error, the slowly wandering GNSS error and the gyro's scale-factor
+//! error (observable across large turns: a MEMS gyro's 0.5 % over a U-turn's 400° of
+//! turning is 2°, which turned the way back of a simulated there-and-back drive 13 m
+//! off without the state) — driven by dead reckoning
 //! (eq. 3.10–3.11 with the midpoint heading, ground distances reduced to the horizontal
 //! and to the grid through the scale factor), updated by NMEA fixes
 //! weighted by HDOP and fix quality, innovation-gated, then smoothed by a
@@ -36,8 +39,8 @@ use serde::Serialize;
 use store::Steps;
 use trasse_core::Result;
 
-type V7 = SVector<f64, 7>;
-type M7 = SMatrix<f64, 7, 7>;
+type VS = SVector<f64, NS>;
+type MS = SMatrix<f64, NS, NS>;
 
 const E: usize = 0;
 const N: usize = 1;
@@ -46,6 +49,9 @@ const BIAS: usize = 3;
 const SCALE: usize = 4;
 const GE: usize = 5;
 const GN: usize = 6;
+const GS: usize = 7;
+/// Number of states.
+const NS: usize = 8;
 
 /// Noise of the dead-reckoning sensors, from their specifications.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -68,6 +74,8 @@ pub struct DrNoise {
     pub gyro_bias_unknown_sigma_deg_s: f64,
     /// σ of the odometer scale error at the start (nominal scale factors ±0.3 %).
     pub odometer_scale_sigma: f64,
+    /// σ of the yaw gyro's scale-factor error (a MEMS gyro's: 0.1–1 %), a constant.
+    pub gyro_scale_sigma: f64,
     /// Odometer scale random walk, 1/√s (tyre warm-up, pressure).
     pub odometer_scale_rw_rts: f64,
     /// σ of one distance increment (pulse quantisation of the rear-axle mean), m.
@@ -84,6 +92,7 @@ impl Default for DrNoise {
             gyro_bias_sigma_deg_s: 0.005,
             gyro_bias_unknown_sigma_deg_s: 0.5,
             odometer_scale_sigma: 0.004,
+            gyro_scale_sigma: 0.001,
             odometer_scale_rw_rts: 1e-6,
             distance_sigma_m: 0.011,
             position_rw_m_rts: 0.005,
@@ -159,6 +168,13 @@ pub struct FusionReport {
     pub gnss_estimate: Option<GnssEstimate>,
     /// Smoothed residual gyro bias at the end, deg/s.
     pub final_gyro_bias_deg_s: f64,
+    /// The yaw gyro's scale-factor error the pilot pass found significant and the
+    /// final pass corrected the gyro by (`None`: none found, or no pilot pass).
+    pub gyro_scale_error: Option<f64>,
+    /// The pass's own estimate of that error and its σ (smoothed), when the pass
+    /// estimated one.
+    #[serde(skip)]
+    pub gyro_scale_estimate: Option<(f64, f64)>,
     /// Smoothed odometer scale error (mean over the drive).
     pub mean_odometer_scale_error: f64,
 }
@@ -195,7 +211,10 @@ pub struct FusionOutput {
 /// gives a heading good to a few hundredths of a degree; the ground distances dead
 /// reckoned along it are then compared with the fixes to estimate the drive's own
 /// GNSS error process and screen multipath jumps ([`GnssEstimate`]), and the final
-/// pass uses that estimate.
+/// pass uses that estimate. The pilot also estimates the gyro's scale-factor error:
+/// one beyond doubt stays a state of the final pass, started from the pilot's value;
+/// else the pilot runs again without it (three passes then), so that a drive without
+/// such an error is fused exactly as it was before the state existed.
 pub fn fuse(
     inp: &DrInputs,
     init: &InitialState,
@@ -206,7 +225,7 @@ pub fn fuse(
 ) -> Result<FusionOutput> {
     let dominant = dominant_quality(meas);
     let Some((q, _)) = dominant.filter(|d| gnss.estimate_from_drive && d.1.correlated_sigma_m > 0.0) else {
-        return fuse_with(inp, init, meas, noise, gnss, crs_grid, None);
+        return fuse_with(inp, init, meas, noise, gnss, crs_grid, (None, GyroScale::NONE));
     };
     // The pilot: loose and ungated, so that no fix can be rejected for being larger
     // than the data sheet says (a model too tight for the drive's GNSS makes the gate
@@ -216,7 +235,22 @@ pub fn fuse(
         m.correlated_sigma_m *= PILOT_SIGMA_FACTOR;
     }
     loose.gate_nis = f64::INFINITY;
-    let pilot = fuse_with(inp, init, meas, noise, &loose, crs_grid, None)?;
+    let estimated = GyroScale { value: 0.0, sigma: noise.gyro_scale_sigma };
+    let mut pilot = fuse_with(inp, init, meas, noise, &loose, crs_grid, (None, estimated))?;
+    // A scale-factor error the pilot shows beyond doubt (across large turns: a U-turn
+    // inside an outage) stays a state of the final pass, from the pilot's value; one
+    // it cannot tell from zero is left out, and the pilot run again without it, since
+    // a free scale state soaks up GNSS error on the curves of a drive that has none
+    // (the thesis track, seed 3: 0.87 → 0.93× the raw GNSS RMS).
+    let gyro_scale = match pilot.report.gyro_scale_estimate {
+        Some((v, sd)) if v.abs() > GYRO_SCALE_SIGNIFICANT_Z * sd && v.abs() >= MIN_GYRO_SCALE_ERROR => {
+            GyroScale { value: v, sigma: sd.max(MIN_GYRO_SCALE_ERROR) }
+        }
+        _ => {
+            pilot = fuse_with(inp, init, meas, noise, &loose, crs_grid, (None, GyroScale::NONE))?;
+            GyroScale::NONE
+        }
+    };
     // The pilot's shape: ground distances (its odometer scale applied) along its heading.
     let k = crs_grid.factors(pilot.easting_m[0], pilot.northing_m[0])?.ground_to_grid(inp.height_m);
     let n = inp.epochs_s.len();
@@ -241,7 +275,7 @@ pub fn fuse(
     };
     let (est, screened) = gnss_model::estimate(meas, &use_fix, dr);
     let Some(e) = est else {
-        return fuse_with(inp, init, meas, noise, gnss, crs_grid, None);
+        return fuse_with(inp, init, meas, noise, gnss, crs_grid, (None, gyro_scale));
     };
     // Per fix: the estimated white σ, scaled by its HDOP relative to the median.
     let mut whites: Vec<f64> =
@@ -269,7 +303,7 @@ pub fn fuse(
         white_sigma_m,
         screened,
     };
-    let mut out = fuse_with(inp, init, meas, noise, gnss, crs_grid, Some(&tuned))?;
+    let mut out = fuse_with(inp, init, meas, noise, gnss, crs_grid, (Some(&tuned), gyro_scale))?;
     out.report.gnss_estimate = Some(GnssEstimate {
         filter_correlated_sigma_m: tuned.correlated_sigma_m,
         filter_correlation_time_s: tuned.correlation_time_s,
@@ -280,6 +314,34 @@ pub fn fuse(
 
 /// How much looser than the tuning the pilot pass's Gauss–Markov σ is.
 const PILOT_SIGMA_FACTOR: f64 = 3.0;
+/// A gyro scale-factor error of the pilot's beyond this many of its σ is corrected.
+const GYRO_SCALE_SIGNIFICANT_Z: f64 = 4.0;
+/// Smallest gyro scale-factor error corrected (below it, the heading error it makes over
+/// a U-turn's 400° is under 0.4°).
+const MIN_GYRO_SCALE_ERROR: f64 = 0.001;
+
+impl FusionReport {
+    /// One line on the gyro scale-factor error corrected, if one was.
+    pub fn describe_gyro_scale(&self) -> Option<String> {
+        self.gyro_scale_error.map(|e| {
+            format!("gyro scale-factor error estimated from the drive: {:+.2} %, corrected", 100.0 * e)
+        })
+    }
+}
+
+/// The yaw gyro's scale-factor error a pass starts from, and its σ.
+#[derive(Debug, Clone, Copy)]
+struct GyroScale {
+    value: f64,
+    sigma: f64,
+}
+
+impl GyroScale {
+    /// None, held there: a σ of 1e-6 (7e-6 rad over a U-turn) rather than 0, since the
+    /// smoother's Cholesky factor of a covariance with a zero row fails, and each
+    /// epoch then keeps its filtered state (no smoothing at all).
+    const NONE: GyroScale = GyroScale { value: 0.0, sigma: 1e-6 };
+}
 
 /// The GNSS model of the final pass, from the drive's estimate.
 struct Tuned {
@@ -292,7 +354,8 @@ struct Tuned {
 }
 
 /// One filter and smoother pass; `tuned` replaces the GNSS model of the commonest
-/// quality and screens fixes.
+/// quality and screens fixes; `gyro_scale` is the gyro scale-factor error it starts
+/// from, with its σ.
 fn fuse_with(
     inp: &DrInputs,
     init: &InitialState,
@@ -300,7 +363,7 @@ fn fuse_with(
     noise: &DrNoise,
     gnss: &GnssTuning,
     crs_grid: &mut GridModel,
-    tuned: Option<&Tuned>,
+    (tuned, gyro_scale): (Option<&Tuned>, GyroScale),
 ) -> Result<FusionOutput> {
     let n = inp.epochs_s.len();
     // One Gauss–Markov process for the wandering error: the model of the commonest quality.
@@ -310,21 +373,23 @@ fn fuse_with(
         None => (gm.correlation_time_s.max(1.0), gm.correlated_sigma_m),
     };
 
-    let mut x = V7::zeros();
+    let mut x = VS::zeros();
     x[E] = init.easting_m;
     x[N] = init.northing_m;
     x[PSI] = init.true_heading_rad - crs_grid.factors(x[E], x[N])?.convergence_rad;
-    let mut p = M7::zeros();
+    let mut p = MS::zeros();
     p[(E, E)] = init.position_sigma_m.powi(2);
     p[(N, N)] = init.position_sigma_m.powi(2);
     p[(PSI, PSI)] = init.heading_sigma_rad.powi(2);
     p[(BIAS, BIAS)] = noise.gyro_bias_sigma_deg_s.to_radians().powi(2);
     p[(SCALE, SCALE)] = noise.odometer_scale_sigma.powi(2);
+    x[GS] = gyro_scale.value;
+    p[(GS, GS)] = gyro_scale.sigma.powi(2);
     p[(GE, GE)] = sigma_g.powi(2).max(1e-8);
     p[(GN, GN)] = sigma_g.powi(2).max(1e-8);
 
     let mut steps = Steps::with_capacity(n);
-    steps.push(&M7::identity(), x, p, None);
+    steps.push(&MS::identity(), x, p, None);
     let mut report = FusionReport::default();
     let mut accepted_times: Vec<f64> = Vec::new();
     let mut j = 0usize; // next measurement
@@ -358,7 +423,7 @@ fn fuse_with(
             let frac = (t1 - m.time_s) / (t1 - t0);
             let z = [m.easting_m + frac * disp[0], m.northing_m + frac * disp[1]];
             let correlated = m.model.correlated_sigma_m > 0.0;
-            let mut h = SMatrix::<f64, 2, 7>::zeros();
+            let mut h = SMatrix::<f64, 2, NS>::zeros();
             h[(0, E)] = 1.0;
             h[(1, N)] = 1.0;
             if correlated {
@@ -399,7 +464,7 @@ fn fuse_with(
             if b.time_s > inp.epochs_s[0] {
                 // Zero-rate update: residual = 0 ± (white-noise standard error, plus the
                 // bias's own walk within the period: q²·T/12 between its mean and middle).
-                let mut h = SMatrix::<f64, 1, 7>::zeros();
+                let mut h = SMatrix::<f64, 1, NS>::zeros();
                 h[(0, BIAS)] = 1.0;
                 let r2 = b.sigma_rad_s.powi(2) + bias_rw.powi(2) * b.duration_s / 12.0;
                 let r = SMatrix::<f64, 1, 1>::new(r2.max(1e-20));
@@ -423,7 +488,12 @@ fn fuse_with(
         odometer_scale_error: vec![0.0; m],
         report: FusionReport::default(),
     };
-    let mut emit = |k: usize, xs: &V7, ps: &M7| {
+    // The scale-factor error is a constant: its smoothed value and σ at any epoch.
+    let mut smoothed_scale = (0.0, 0.0);
+    let mut emit = |k: usize, xs: &VS, ps: &MS| {
+        if k == 0 {
+            smoothed_scale = (xs[GS], ps[(GS, GS)].max(0.0).sqrt());
+        }
         out.easting_m[k] = xs[E];
         out.northing_m[k] = xs[N];
         out.grid_heading_rad[k] = xs[PSI];
@@ -443,6 +513,8 @@ fn fuse_with(
     }
     drop(steps);
     report.final_gyro_bias_deg_s = out.gyro_bias_rad_s.last().map_or(0.0, |b| b.to_degrees());
+    report.gyro_scale_estimate = (gyro_scale.sigma > GyroScale::NONE.sigma).then_some(smoothed_scale);
+    report.gyro_scale_error = (gyro_scale.value != 0.0).then_some(smoothed_scale.0);
     report.mean_odometer_scale_error =
         out.odometer_scale_error.iter().sum::<f64>() / out.odometer_scale_error.len().max(1) as f64;
     for w in accepted_times.windows(2) {
