@@ -74,7 +74,9 @@ pub struct DrNoise {
     pub gyro_bias_unknown_sigma_deg_s: f64,
     /// σ of the odometer scale error at the start (nominal scale factors ±0.3 %).
     pub odometer_scale_sigma: f64,
-    /// σ of the yaw gyro's scale-factor error (a MEMS gyro's: 0.1–1 %), a constant.
+    /// Prior σ of the yaw gyro's scale-factor error, a constant the pilot pass
+    /// estimates (a MEMS gyro's is 0.1–1 %; over a U-turn the data outweigh the prior:
+    /// 0.5 % came out as 0.42–0.52 %).
     pub gyro_scale_sigma: f64,
     /// Odometer scale random walk, 1/√s (tyre warm-up, pressure).
     pub odometer_scale_rw_rts: f64,
