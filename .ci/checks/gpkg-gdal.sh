@@ -8,11 +8,8 @@ cd "$(dirname "$0")/../.."
 command -v gdal-config >/dev/null || { echo "gpkg-gdal check: libgdal-dev missing (apt-get install libgdal-dev pkg-config)"; exit 1; }
 cargo test -q -p trasse-export-gpkg --features gdal
 
-py=""
-for candidate in python3 /usr/bin/python3; do
-  if "$candidate" -c 'import osgeo_utils.samples.validate_gpkg' 2>/dev/null; then py=$candidate; break; fi
-done
-[ -n "$py" ] || { echo "gpkg-gdal check: osgeo_utils missing (apt-get install python3-gdal)"; exit 1; }
+source .ci/lib.sh
+py=$(python_with osgeo_utils.samples.validate_gpkg) || { echo "gpkg-gdal check: osgeo_utils missing (apt-get install python3-gdal)"; exit 1; }
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 cargo run --release -q -p trasse-export-gpkg --features gdal --example write_sample -- "$tmp/ogr.gpkg" --ogr GPKG

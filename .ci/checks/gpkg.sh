@@ -8,11 +8,8 @@ set -euo pipefail
 cd "$(dirname "$0")/../.."
 command -v ogrinfo >/dev/null || { echo "gpkg check: ogrinfo missing (apt-get install gdal-bin)"; exit 1; }
 # validate_gpkg ships with python3-gdal, i.e. for the system Python (pyenv's may lack it).
-py=""
-for candidate in python3 /usr/bin/python3; do
-  if "$candidate" -c 'import osgeo_utils.samples.validate_gpkg' 2>/dev/null; then py=$candidate; break; fi
-done
-[ -n "$py" ] || { echo "gpkg check: osgeo_utils missing (apt-get install python3-gdal)"; exit 1; }
+source .ci/lib.sh
+py=$(python_with osgeo_utils.samples.validate_gpkg) || { echo "gpkg check: osgeo_utils missing (apt-get install python3-gdal)"; exit 1; }
 
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT

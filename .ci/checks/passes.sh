@@ -12,11 +12,8 @@ xsd=../shared/schemas/LandXML-1.2.xsd
 [ -x "$trasse" ] || { echo "passes check: $trasse missing (run cargo build --release)"; exit 1; }
 command -v xmllint >/dev/null || { echo "passes check: xmllint missing (apt-get install libxml2-utils)"; exit 1; }
 command -v ogrinfo >/dev/null || { echo "passes check: ogrinfo missing (apt-get install gdal-bin)"; exit 1; }
-py=""
-for candidate in python3 /usr/bin/python3; do
-  if "$candidate" -c 'import osgeo_utils.samples.validate_gpkg' 2>/dev/null; then py=$candidate; break; fi
-done
-[ -n "$py" ] || { echo "passes check: osgeo_utils missing (apt-get install python3-gdal)"; exit 1; }
+source .ci/lib.sh
+py=$(python_with osgeo_utils.samples.validate_gpkg) || { echo "passes check: osgeo_utils missing (apt-get install python3-gdal)"; exit 1; }
 
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT

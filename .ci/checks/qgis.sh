@@ -9,11 +9,8 @@ set -euo pipefail
 cd "$(dirname "$0")/../.."
 trasse=target/release/trasse
 [ -x "$trasse" ] || { echo "qgis check: $trasse missing (run cargo build --release)"; exit 1; }
-py=""
-for candidate in /usr/bin/python3 python3; do
-  if "$candidate" -c 'import qgis.core' 2>/dev/null; then py=$candidate; break; fi
-done
-[ -n "$py" ] || { echo "qgis check: QGIS's Python bindings missing (apt-get install python3-qgis)"; exit 1; }
+source .ci/lib.sh
+py=$(python_with qgis.core) || { echo "qgis check: QGIS's Python bindings missing (apt-get install python3-qgis)"; exit 1; }
 
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT

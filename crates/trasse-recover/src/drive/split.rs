@@ -173,16 +173,9 @@ impl Path {
                 i += 1;
             }
         }
-        let mut d = Vec::with_capacity(m);
+        let d = crate::arclength::chord_stations(&e, &n);
         let mut gaps = vec![];
-        let mut steps: Vec<f64> = Vec::with_capacity(m);
-        for k in 0..m {
-            let step = if k == 0 { 0.0 } else { (e[k] - e[k - 1]).hypot(n[k] - n[k - 1]) };
-            d.push(d.last().copied().unwrap_or(0.0) + step);
-            if step > 0.0 {
-                steps.push(step);
-            }
-        }
+        let mut steps: Vec<f64> = d.windows(2).map(|w| w[1] - w[0]).filter(|s| *s > 0.0).collect();
         let spacing = median(&mut steps).unwrap_or(1.0);
         for k in 1..m {
             let dt = t[k] - t[k - 1];
