@@ -216,7 +216,8 @@ pub struct FusionOutput {
 /// pass uses that estimate. The pilot also estimates the gyro's scale-factor error:
 /// one beyond doubt stays a state of the final pass, started from the pilot's value;
 /// else the pilot runs again without it (three passes then), so that a drive without
-/// such an error is fused exactly as it was before the state existed.
+/// such an error is fused as it was before the state existed (but for the held state's
+/// σ of 1e-6, see [`GyroScale::NONE`]).
 pub fn fuse(
     inp: &DrInputs,
     init: &InitialState,
